@@ -300,7 +300,7 @@ impl<const D: usize> Runner<D> {
             row.push(s.residual);
         }
         for (k, ball) in self.problem.bodies.iter().enumerate() {
-            let elements = surface_elements(sim, sim.bodies()[k].as_ref());
+            let elements = surface_elements(sim, k);
             let f = sum_elements(&elements, ball.centre_at(t));
             let now = self.volumes[k].balance(sim);
             let before = &self.balances[k];

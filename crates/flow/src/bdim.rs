@@ -9,6 +9,8 @@ use crate::grid::{GHOST, Grid};
 pub struct BodyFace<const D: usize> {
     /// Flat index of the face.
     pub index: usize,
+    /// Index of the body the face belongs to (the nearest one).
+    pub body: usize,
     /// Fluid fraction (0 in solid, 1 in fluid).
     pub mu0: f64,
     /// First moment times the outward normal, per direction (length units).
@@ -78,6 +80,7 @@ impl<const D: usize> Immersed<D> {
                     });
                     faces[a].push(BodyFace {
                         index: i,
+                        body: k,
                         mu0: m0,
                         mu1n: n.map(|c| c * m1),
                         v,

@@ -14,6 +14,13 @@ pub trait Body<const D: usize>: Send + Sync {
     fn velocity(&self, x: [f64; D], t: f64) -> [f64; D];
     /// An axis-aligned box `(low, high)` containing the whole body at time `t`.
     fn bounds(&self, t: f64) -> ([f64; D], [f64; D]);
+    /// Reference point of the body at time `t` (length units): the centre of rotation of a free
+    /// body and the point moments are taken about; the middle of [`Body::bounds`] unless the shape
+    /// knows better (a swimmer gives its centre of mass).
+    fn centre(&self, t: f64) -> [f64; D] {
+        let (lo, hi) = self.bounds(t);
+        std::array::from_fn(|d| 0.5 * (lo[d] + hi[d]))
+    }
     /// Outward unit normal at `x` (from the distance gradient unless the shape knows better).
     fn normal(&self, x: [f64; D], t: f64, h: f64) -> [f64; D] {
         let mut n = [0.0; D];
@@ -121,6 +128,10 @@ impl<const D: usize> Body<D> for Ball<D> {
     fn bounds(&self, t: f64) -> ([f64; D], [f64; D]) {
         let c = self.centre_at(t);
         (c.map(|v| v - self.radius), c.map(|v| v + self.radius))
+    }
+
+    fn centre(&self, t: f64) -> [f64; D] {
+        self.centre_at(t)
     }
 
     fn normal(&self, x: [f64; D], t: f64, _h: f64) -> [f64; D] {

@@ -7,7 +7,7 @@
 //! [`surface_elements`]). Summing the elements gives the force; splitting them by the sign of a
 //! component gives thrust and drag.
 
-use crate::body::{Body, surface_delta};
+use crate::body::surface_delta;
 use crate::grid::{GHOST, Grid};
 use crate::interpolate;
 use crate::simulation::Simulation;
@@ -81,17 +81,15 @@ pub fn velocity_gradient<const D: usize>(
     g
 }
 
-/// The surface elements of `body` in the current flow of `sim`.
+/// The surface elements of body `k` in the current flow of `sim`.
 ///
 /// Each cell centre `x` in the band `|d| < ε` stands for the surface patch around its projection
 /// `x_s = x − d n`, with area `δ_ε(d) h^D`. The traction there is sampled outside the smeared
 /// interface, at `x_s + ε n` and `x_s + 2ε n`: the wall pressure by linear extrapolation of those two
 /// samples, and the wall shear `μ ∂u_rel/∂n` from the one-sided quadratic through `u_rel = 0` at the
 /// wall (`u_rel` the velocity relative to the body).
-pub fn surface_elements<const D: usize>(
-    sim: &Simulation<D>,
-    body: &dyn Body<D>,
-) -> Vec<SurfaceElement<D>> {
+pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<SurfaceElement<D>> {
+    let body = sim.bodies()[k].as_ref();
     let g = sim.grid();
     let s = sim.settings();
     let eps = s.kernel_width * g.h;
@@ -121,7 +119,7 @@ pub fn surface_elements<const D: usize>(
         let at = |k: f64| -> [f64; D] { std::array::from_fn(|c| x[c] + (k * eps - d) * n[c]) };
         let xs = at(0.0);
         let (x1, x2) = (at(1.0), at(2.0));
-        let vb = body.velocity(xs, t);
+        let vb = sim.body_velocity(k, xs);
         let p_wall = 2.0 * interpolate::scalar(g, p, x1) - interpolate::scalar(g, p, x2);
         let u1 = interpolate::velocity(g, u, x1);
         let u2 = interpolate::velocity(g, u, x2);

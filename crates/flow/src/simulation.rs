@@ -6,15 +6,20 @@
 //!
 //! where `R` is convection + diffusion, `B` the BDIM blend with the bodies measured at `tⁿ⁺¹`, and
 //! `P` the projection onto discretely divergence-free fields through `∇·(μ₀∇p) = ∇·u*/Δt`.
+//!
+//! A free body (see [`Simulation::set_free`]) gets its rigid velocity in each stage from the momentum
+//! of the fluid under its mask (see [`crate::rigid`]); the velocity it reports for the step is the
+//! one of the final, projected field.
 
 use crate::bdim::Immersed;
 use crate::body::Body;
-use crate::boundary::{Boundaries, Side};
+use crate::boundary::{Boundaries, Inflow, Side};
 use crate::error::FlowError;
 use crate::grid::Grid;
 use crate::kernels::{par_fill, par_max, par_update};
 use crate::momentum::{rhs, update_range};
 use crate::multigrid::{Poisson, SolveStats};
+use crate::rigid::{MomentumSystem, RigidVelocity, blend_of_rigid};
 
 /// Physical and numerical settings of a flow.
 #[derive(Clone, Debug, PartialEq)]
@@ -129,6 +134,8 @@ pub struct Simulation<const D: usize> {
     bodies: Vec<Box<dyn Body<D>>>,
     immersed: Option<Immersed<D>>,
     moving: bool,
+    free: Vec<bool>,
+    rigid: Vec<Option<RigidVelocity<D>>>,
     poisson: Poisson<D>,
     u: [Vec<f64>; D],
     u0: [Vec<f64>; D],
@@ -194,6 +201,8 @@ impl<const D: usize> Simulation<D> {
             grid,
             bc,
             settings,
+            free: vec![false; bodies.len()],
+            rigid: vec![None; bodies.len()],
             bodies,
             immersed: None,
             moving,
@@ -220,14 +229,35 @@ impl<const D: usize> Simulation<D> {
         self.dt = self.next_dt().unwrap_or(self.settings.dt_max);
     }
 
+    /// Projects the current velocity onto divergence-free fields (e.g. an initial condition that is
+    /// not); the pressure of that projection is discarded. A free body keeps the momentum under its
+    /// mask, so this is its release from the given velocity (it shares the momentum with its
+    /// added mass).
+    pub fn project_velocity(&mut self) {
+        let dt = self.dt;
+        self.project(dt);
+        self.p.iter_mut().for_each(|v| *v = 0.0);
+        let u = &self.u;
+        self.rigid = self.couple_free_bodies(self.time, |a, j| u[a][j]);
+        self.dt = self.next_dt().unwrap_or(self.settings.dt_max);
+    }
+
     fn measure(&mut self, t: f64) {
         if self.bodies.is_empty() {
             return;
         }
         let eps = self.settings.kernel_width * self.grid.h;
         let im = Immersed::measure(&self.grid, &self.bodies, t, eps);
-        self.poisson
-            .set_coefficients(|d| im.faces[d].iter().map(|f| (f.index, f.mu0)));
+        // A free body is one fluid with its surroundings in the projection: the pressure acts
+        // inside it too, so the next stage's momentum under its mask carries the full pressure
+        // impulse (Gazzola et al. 2011).
+        let free = &self.free;
+        self.poisson.set_coefficients(|d| {
+            im.faces[d]
+                .iter()
+                .filter(|f| !free[f.body])
+                .map(|f| (f.index, f.mu0))
+        });
         self.immersed = Some(im);
     }
 
@@ -261,6 +291,10 @@ impl<const D: usize> Simulation<D> {
         rhs(&self.grid, &self.bc, self.settings.nu, &self.u, &mut self.r);
         self.advance(dt, true);
         let s2 = self.project(0.5 * dt);
+        // The velocity each free body leaves the step with is the momentum under its mask after the
+        // projection, which is what carries the pressure impulse of the step.
+        let u = &self.u;
+        self.rigid = self.couple_free_bodies(t1, |a, j| u[a][j]);
         self.time = t1;
         self.steps += 1;
         self.last = StepStats {
@@ -273,6 +307,8 @@ impl<const D: usize> Simulation<D> {
 
     /// `u ← B(u⁰ + Δt r)` (predictor) or `u ← ½(u + B(u⁰ + Δt r))` (corrector), then boundaries.
     fn advance(&mut self, dt: f64, corrector: bool) {
+        let (u0, r) = (&self.u0, &self.r);
+        let rigid = self.couple_free_bodies(self.time + dt, |a, j| u0[a][j] + dt * r[a][j]);
         let g = &self.grid;
         for a in 0..D {
             let (lo, hi) = update_range(g, &self.bc, a);
@@ -285,7 +321,10 @@ impl<const D: usize> Simulation<D> {
                 let ua = &mut self.u[a];
                 for face in &im.faces[a] {
                     let pred = |j: usize| u0[j] + dt * r[j];
-                    let blended = Immersed::blend(face, g, pred);
+                    let mut blended = Immersed::blend(face, g, pred);
+                    if let Some(rv) = &rigid[face.body] {
+                        blended += blend_of_rigid(face, a, g.face(a, g.unflat(face.index)), rv);
+                    }
                     let i = face.index;
                     if corrector {
                         ua[i] += 0.5 * (blended - pred(i));
@@ -298,6 +337,40 @@ impl<const D: usize> Simulation<D> {
         self.fill_boundaries();
         self.bc.outflow(&self.grid, &mut self.u, &self.u0, dt);
         self.fill_boundaries();
+    }
+
+    /// The rigid velocity of every free body at time `t` for the velocity field `field(a, j)`
+    /// (component `a` at flat index `j`): the one that leaves the fluid momentum under the body
+    /// unchanged by the blend.
+    fn couple_free_bodies(
+        &self,
+        t: f64,
+        field: impl Fn(usize, usize) -> f64,
+    ) -> Vec<Option<RigidVelocity<D>>> {
+        let mut out = vec![None; self.bodies.len()];
+        let Some(im) = &self.immersed else {
+            return out;
+        };
+        if !self.free.iter().any(|&f| f) {
+            return out;
+        }
+        let g = &self.grid;
+        let mut systems: Vec<Option<MomentumSystem<D>>> = (0..self.bodies.len())
+            .map(|k| self.free[k].then(|| MomentumSystem::new(self.bodies[k].centre(t))))
+            .collect();
+        for a in 0..D {
+            let pred = |j: usize| field(a, j);
+            for face in &im.faces[a] {
+                if let Some(sys) = &mut systems[face.body] {
+                    let increment = Immersed::blend(face, g, pred) - pred(face.index);
+                    sys.add(face, a, g.face(a, g.unflat(face.index)), increment);
+                }
+            }
+        }
+        for (k, sys) in systems.into_iter().enumerate() {
+            out[k] = sys.and_then(MomentumSystem::solve);
+        }
+        out
     }
 
     /// Projects `u` with time factor `dt`: solves for the pressure and removes its gradient.
@@ -398,6 +471,101 @@ impl<const D: usize> Simulation<D> {
     pub fn bodies(&self) -> &[Box<dyn Body<D>>] {
         &self.bodies
     }
+    /// Makes body `k` free: from the next step on its rigid velocity follows from momentum
+    /// conservation with the fluid (neutrally buoyant), and [`Body::velocity`] supplies only its
+    /// deformation velocity.
+    pub fn set_free(&mut self, k: usize) -> Result<(), FlowError> {
+        if k >= self.bodies.len() {
+            return Err(FlowError::invalid(
+                "bodies",
+                "the index of an existing body",
+                k as f64,
+            ));
+        }
+        self.free[k] = true;
+        self.moving = true;
+        self.measure(self.time);
+        Ok(())
+    }
+
+    /// Replaces body `k` (e.g. a free body at its next position); it is measured at the next step.
+    pub fn replace_body(&mut self, k: usize, body: Box<dyn Body<D>>) -> Result<(), FlowError> {
+        let Some(slot) = self.bodies.get_mut(k) else {
+            return Err(FlowError::invalid(
+                "bodies",
+                "the index of an existing body",
+                k as f64,
+            ));
+        };
+        *slot = body;
+        Ok(())
+    }
+
+    /// The rigid velocity free body `k` has after the last step: the one that carries the momentum
+    /// under its mask (`None` for a prescribed body or before the first step).
+    pub fn rigid_velocity(&self, k: usize) -> Option<RigidVelocity<D>> {
+        self.rigid.get(k).copied().flatten()
+    }
+
+    /// Velocity of body `k` at `x` now: its own velocity plus, for a free body, its rigid motion.
+    pub fn body_velocity(&self, k: usize, x: [f64; D]) -> [f64; D] {
+        let mut v = self.bodies[k].velocity(x, self.time);
+        if let Some(r) = self.rigid_velocity(k) {
+            let w = r.at(x);
+            for d in 0..D {
+                v[d] += w[d];
+            }
+        }
+        v
+    }
+
+    /// Changes to a frame moving `dv` faster (Galilean shift of the whole flow): every velocity,
+    /// the uniform inflows and the free bodies' rigid velocities drop by `dv`. The pressure is
+    /// unchanged, so a frame that accelerates this way needs no fictitious force. Fails if a side
+    /// cannot follow the shift (a wall normal to a shifted component, or a no-slip or moving wall
+    /// along one, or a profiled inflow).
+    pub fn shift_frame(&mut self, dv: [f64; D]) -> Result<(), FlowError> {
+        for d in 0..D {
+            for s in 0..2 {
+                let side = self.bc.sides[d][s];
+                let ok = (0..D).filter(|&a| dv[a] != 0.0).all(|a| match side {
+                    Side::Periodic | Side::Outflow | Side::Inflow(Inflow::Uniform { .. }) => true,
+                    Side::Slip => a != d,
+                    _ => false,
+                });
+                if !ok {
+                    return Err(FlowError::invalid_text(
+                        &format!("boundaries.{}", crate::boundary::AXIS[d]),
+                        "periodic, outflow, uniform inflow or (tangentially) slip sides in a moving frame",
+                        format!("{side:?}"),
+                    ));
+                }
+            }
+        }
+        for d in 0..D {
+            for s in 0..2 {
+                if let Side::Inflow(Inflow::Uniform { velocity }) = &mut self.bc.sides[d][s] {
+                    for a in 0..D {
+                        velocity[a] -= dv[a];
+                    }
+                }
+            }
+        }
+        for a in 0..D {
+            if dv[a] != 0.0 {
+                let shift = dv[a];
+                self.u[a].iter_mut().for_each(|v| *v -= shift);
+            }
+        }
+        for r in self.rigid.iter_mut().flatten() {
+            for a in 0..D {
+                r.linear[a] -= dv[a];
+            }
+        }
+        self.fill_boundaries();
+        Ok(())
+    }
+
     /// BDIM data of the current time level, if there are bodies.
     pub fn immersed(&self) -> Option<&Immersed<D>> {
         self.immersed.as_ref()

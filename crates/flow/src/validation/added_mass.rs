@@ -36,8 +36,7 @@ pub fn force_ratio(cells_per_diameter: usize, t_end: f64) -> Result<f64, FlowErr
     while sim.time() < t_end - 1e-12 {
         let dt = sim.step()?.dt;
         if sim.time() > 0.25 * t_end {
-            let b = sim.bodies()[0].as_ref();
-            let f = sum_elements(&surface_elements(&sim, b), [0.0; 2]).total();
+            let f = sum_elements(&surface_elements(&sim, 0), [0.0; 2]).total();
             sum += f[0] * dt;
             weight += dt;
         }

@@ -52,8 +52,7 @@ pub fn coefficients(
         let dt = sim.step()?.dt;
         let now = cv.balance(&sim);
         if sim.time() >= t_sample {
-            let body = sim.bodies()[0].as_ref();
-            let f = sum_elements(&surface_elements(&sim, body), [0.0; 2]).total();
+            let f = sum_elements(&surface_elements(&sim, 0), [0.0; 2]).total();
             surface.push([sim.time(), 2.0 * f[0], 2.0 * f[1]]);
             let fcv = prev.force_until(&now, dt);
             volume.push([sim.time(), 2.0 * fcv[0], 2.0 * fcv[1]]);

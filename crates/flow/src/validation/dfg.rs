@@ -96,7 +96,7 @@ pub fn run(
         let now = cv.balance(sim);
         on_step(sim);
         if sim.time() >= t_sample {
-            let f = sum_elements(&surface_elements(sim, sim.bodies()[0].as_ref()), CENTRE).total();
+            let f = sum_elements(&surface_elements(sim, 0), CENTRE).total();
             let fcv = prev.force_until(&now, dt);
             out.push(DfgSample {
                 time: sim.time(),
