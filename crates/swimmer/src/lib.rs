@@ -2,3 +2,12 @@
 //!
 //! Lengths in the kinematics are in body lengths and times in seconds unless a name says otherwise;
 //! the swimming run works in SI (metres, seconds, kilograms per unit depth in 2D).
+
+pub mod error;
+pub mod kinematics;
+pub mod profile;
+mod quadrature;
+
+pub use error::SwimmerError;
+pub use kinematics::{Envelope, Midline, MidlinePoint, Undulation};
+pub use profile::Profile;

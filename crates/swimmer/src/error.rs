@@ -1,0 +1,43 @@
+//! Typed errors of the swimmer crate.
+
+use thiserror::Error;
+
+/// What can go wrong in building a fish: a parameter outside the range the model accepts.
+#[derive(Clone, Debug, Error, PartialEq)]
+pub enum SwimmerError {
+    /// A configuration value is outside what the model accepts.
+    #[error("{field}: {value} is not allowed; expected {allowed}")]
+    Invalid {
+        /// Dotted name of the offending field, as in a case file (e.g. `kinematics.alpha`).
+        field: String,
+        /// What the field accepts.
+        allowed: String,
+        /// The value given.
+        value: f64,
+    },
+}
+
+impl SwimmerError {
+    /// An [`SwimmerError::Invalid`] for `field` holding `value` where `allowed` was expected.
+    pub fn invalid(field: &str, allowed: &str, value: f64) -> Self {
+        Self::Invalid {
+            field: field.to_string(),
+            allowed: allowed.to_string(),
+            value,
+        }
+    }
+}
+
+/// `Ok(())` when `ok` holds, otherwise the [`SwimmerError::Invalid`] for `field`.
+pub(crate) fn require(
+    ok: bool,
+    field: &str,
+    allowed: &str,
+    value: f64,
+) -> Result<(), SwimmerError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SwimmerError::invalid(field, allowed, value))
+    }
+}

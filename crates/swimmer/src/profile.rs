@@ -1,0 +1,164 @@
+//! The half-width profile of a carangiform body in the plane of undulation.
+
+use crate::error::{SwimmerError, require};
+
+/// Half-width w(s) of a fish, s ∈ [0, 1] arc length from the snout in body lengths, w in body lengths.
+///
+/// A round snout (a circle of radius `head_half_width` centred one radius behind the snout) up to
+/// `head_end`, a parabolic taper from `head_half_width` to `tail_half_width` up to `tail_start`, and a
+/// straight taper to a point at the tail. The parameters are fields so that a height profile for 3D can
+/// be written in the same form.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Profile {
+    /// End of the round snout s_b (body lengths); the snout circle needs `head_end ≤ 2·head_half_width`.
+    pub head_end: f64,
+    /// Start of the straight tail taper s_t (body lengths), `head_end < tail_start < 1`.
+    pub tail_start: f64,
+    /// Half-width at the end of the snout w_h (body lengths): the widest point of the body.
+    pub head_half_width: f64,
+    /// Half-width at the start of the tail taper w_t (body lengths), `0 ≤ w_t ≤ w_h`.
+    pub tail_half_width: f64,
+}
+
+impl Profile {
+    /// The widely used carangiform profile ("stefan" in CubismUP): s_b = 0.04, s_t = 0.95,
+    /// w_h = 0.04, w_t = 0.01 (body lengths).
+    pub fn carangiform() -> Self {
+        Self {
+            head_end: 0.04,
+            tail_start: 0.95,
+            head_half_width: 0.04,
+            tail_half_width: 0.01,
+        }
+    }
+
+    /// Checks that the pieces are ordered and the widths make sense (see the field docs).
+    pub fn validate(&self) -> Result<(), SwimmerError> {
+        let Self {
+            head_end,
+            tail_start,
+            head_half_width,
+            tail_half_width,
+        } = *self;
+        require(
+            head_half_width.is_finite() && head_half_width > 0.0,
+            "profile.head_half_width",
+            "a positive number of body lengths",
+            head_half_width,
+        )?;
+        require(
+            head_end > 0.0 && head_end <= 2.0 * head_half_width,
+            "profile.head_end",
+            "0 < head_end ≤ 2·head_half_width",
+            head_end,
+        )?;
+        require(
+            tail_start > head_end && tail_start < 1.0,
+            "profile.tail_start",
+            "head_end < tail_start < 1",
+            tail_start,
+        )?;
+        require(
+            (0.0..=head_half_width).contains(&tail_half_width),
+            "profile.tail_half_width",
+            "0 ≤ tail_half_width ≤ head_half_width",
+            tail_half_width,
+        )
+    }
+
+    /// Half-width w(s) in body lengths at arc length `s` from the snout (body lengths); 0 outside [0, 1].
+    pub fn half_width(&self, s: f64) -> f64 {
+        let (sb, st, wh, wt) = (
+            self.head_end,
+            self.tail_start,
+            self.head_half_width,
+            self.tail_half_width,
+        );
+        if !(0.0..=1.0).contains(&s) {
+            0.0
+        } else if s < sb {
+            (2.0 * wh * s - s * s).max(0.0).sqrt()
+        } else if s < st {
+            let tau = (s - sb) / (st - sb);
+            wh - (wh - wt) * tau * tau
+        } else {
+            wt * (1.0 - s) / (1.0 - st)
+        }
+    }
+
+    /// Largest half-width (body lengths): w_h, since the snout circle never exceeds its radius and the
+    /// body tapers behind it.
+    pub fn max_half_width(&self) -> f64 {
+        self.head_half_width.max(self.tail_half_width)
+    }
+
+    /// Area of the straight body ∫₀¹ 2 w(s) ds in body lengths², in closed form; a deformed midline of
+    /// unchanged length encloses the same area (the offset curves p ± wN keep it as long as they do not fold).
+    pub fn area(&self) -> f64 {
+        let (sb, st, wh, wt) = (
+            self.head_end,
+            self.tail_start,
+            self.head_half_width,
+            self.tail_half_width,
+        );
+        // Snout: ∫ sqrt(R² − u²) du for u = s − R from −R to s_b − R.
+        let disc =
+            |u: f64| 0.5 * (u * (wh * wh - u * u).max(0.0).sqrt() + wh * wh * (u / wh).asin());
+        let head = disc(sb - wh) - disc(-wh);
+        let middle = (st - sb) * (wh - (wh - wt) / 3.0);
+        let tail = 0.5 * wt * (1.0 - st);
+        2.0 * (head + middle + tail)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn carangiform_profile_is_continuous_and_closed() {
+        let p = Profile::carangiform();
+        p.validate().unwrap();
+        let e = 1e-12;
+        for s in [p.head_end, p.tail_start] {
+            assert!(
+                (p.half_width(s - e) - p.half_width(s + e)).abs() < 1e-9,
+                "jump at {s}"
+            );
+        }
+        assert_eq!(p.half_width(0.0), 0.0);
+        assert!(p.half_width(1.0).abs() < 1e-15);
+        let widest = (0..=10_000)
+            .map(|k| p.half_width(k as f64 / 10_000.0))
+            .fold(0.0, f64::max);
+        assert!(widest <= p.max_half_width() + 1e-15);
+        assert!(widest >= p.max_half_width() - 1e-6);
+    }
+
+    #[test]
+    fn closed_form_area_matches_quadrature() {
+        let p = Profile::carangiform();
+        // Midpoint rule on a grid graded towards the square-root snout: s = u².
+        let n = 200_000;
+        let q: f64 = (0..n)
+            .map(|k| {
+                let u = (k as f64 + 0.5) / n as f64;
+                2.0 * p.half_width(u * u) * 2.0 * u / n as f64
+            })
+            .sum();
+        assert!((q - p.area()).abs() < 1e-9, "{q} vs {}", p.area());
+    }
+
+    #[test]
+    fn invalid_profiles_name_their_field() {
+        let mut p = Profile::carangiform();
+        p.tail_start = 1.2;
+        match p.validate() {
+            Err(SwimmerError::Invalid { field, .. }) => assert_eq!(field, "profile.tail_start"),
+            other => panic!("{other:?}"),
+        }
+        let mut p = Profile::carangiform();
+        p.head_end = 0.2;
+        assert!(p.validate().is_err());
+    }
+}
