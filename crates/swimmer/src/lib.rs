@@ -4,10 +4,12 @@
 //! the swimming run works in SI (metres, seconds, kilograms per unit depth in 2D).
 
 pub mod error;
+pub mod fish;
 pub mod kinematics;
 pub mod profile;
 mod quadrature;
 
 pub use error::SwimmerError;
+pub use fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
 pub use kinematics::{Envelope, Midline, MidlinePoint, Undulation};
 pub use profile::Profile;

@@ -1,0 +1,708 @@
+//! The deformed 2D body at one instant, and a [`flow::Body<2>`] for it.
+//!
+//! The body is the region swept by the half-width w(s) on either side of the corrected midline: a
+//! material point at arc length s and offset n ∈ (−w, w) along the left normal N(s) sits at
+//! p(s) + n N(s) and moves with ṗ(s) + n Ṅ(s), Ṅ = −θ̇ T. Everything is in SI (metres, seconds; areas
+//! per unit depth). The deformation is expressed relative to the body's area centroid, so it carries no
+//! net linear momentum; the rigid motion of the fish (its [`Pose`] and whatever the solver adds) is
+//! separate.
+
+use crate::error::{SwimmerError, require};
+use crate::kinematics::{MidlinePoint, Undulation};
+use crate::profile::Profile;
+use crate::quadrature::gauss_legendre;
+
+/// A fish: its width profile, its undulation and its size, with the midline resolution of its outline.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FishShape {
+    /// Half-width profile, body lengths.
+    pub profile: Profile,
+    /// Midline kinematics, body lengths and seconds.
+    pub undulation: Undulation,
+    /// Body length L, metres (> 0).
+    pub length: f64,
+    /// Midline intervals, uniform in arc length (≥ 16); the outline polygon has about twice as many sides.
+    pub segments: usize,
+}
+
+/// Fewest midline intervals a fish accepts.
+const MIN_SEGMENTS: usize = 16;
+
+impl FishShape {
+    /// A validated shape: the profile and undulation are checked, `length` (m) must be positive and
+    /// finite and `segments` at least 16.
+    pub fn new(
+        profile: Profile,
+        undulation: Undulation,
+        length: f64,
+        segments: usize,
+    ) -> Result<Self, SwimmerError> {
+        let shape = Self {
+            profile,
+            undulation,
+            length,
+            segments,
+        };
+        shape.validate()?;
+        Ok(shape)
+    }
+
+    /// Checks every field (see [`FishShape::new`]).
+    pub fn validate(&self) -> Result<(), SwimmerError> {
+        self.profile.validate()?;
+        self.undulation.validate()?;
+        require(
+            self.length.is_finite() && self.length > 0.0,
+            "fish.length",
+            "a positive finite length in metres",
+            self.length,
+        )?;
+        require(
+            self.segments >= MIN_SEGMENTS,
+            "fish.segments",
+            "at least 16 midline intervals",
+            self.segments as f64,
+        )
+    }
+
+    /// The deformed body at time `t` (seconds).
+    pub fn at(&self, t: f64) -> Deformation {
+        Deformation::new(self, t)
+    }
+}
+
+/// One quadrature point of the body area, relative to the area centroid, in the kinematic frame (m, s).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MaterialPoint {
+    /// Arc length label along the midline, body lengths.
+    pub s: f64,
+    /// Offset along the midline's left normal, metres (|n| < w(s)).
+    pub n: f64,
+    /// Position relative to the centroid, metres.
+    pub position: [f64; 2],
+    /// Velocity relative to the centroid velocity, m/s.
+    pub velocity: [f64; 2],
+    /// Acceleration relative to the centroid acceleration, m/s².
+    pub acceleration: [f64; 2],
+    /// Area it represents, m² per unit depth.
+    pub area: f64,
+}
+
+/// The deformed body at one instant in the kinematic frame (body axis along +x), relative to its area
+/// centroid, in SI.
+///
+/// Area, centroid, centroid velocity and acceleration and the polar moment are integrals over the body
+/// in (s, n) coordinates with the exact area element (1 − nκ) ds dn: the trapezoid rule along the
+/// midline nodes and Gauss–Legendre across the width, which is exact in n for these integrands. The
+/// area is therefore the trapezoid rule of ∫ 2w ds and does not change in time; the outline polygon's
+/// own (shoelace) area is [`Deformation::outline_area`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Deformation {
+    time: f64,
+    length: f64,
+    midline: Vec<MidlinePoint>,
+    half_widths: Vec<f64>,
+    outline: Vec<[f64; 2]>,
+    area: f64,
+    centroid_from_snout: [f64; 2],
+    centroid_velocity: [f64; 2],
+    centroid_acceleration: [f64; 2],
+    polar_moment: f64,
+}
+
+/// Gauss–Legendre points across the width for the integral properties: exact for the cubic-in-n
+/// integrands of area, first and second moments and momentum.
+const ACROSS_EXACT: usize = 2;
+
+impl Deformation {
+    fn new(shape: &FishShape, t: f64) -> Self {
+        let l = shape.length;
+        let raw = shape.undulation.midline(t, shape.segments).points;
+        let midline: Vec<MidlinePoint> = raw
+            .iter()
+            .map(|p| MidlinePoint {
+                position: p.position.map(|v| v * l),
+                velocity: p.velocity.map(|v| v * l),
+                acceleration: p.acceleration.map(|v| v * l),
+                curvature: p.curvature / l,
+                ..*p
+            })
+            .collect();
+        let half_widths: Vec<f64> = midline
+            .iter()
+            .map(|p| l * shape.profile.half_width(p.s))
+            .collect();
+        let mut d = Self {
+            time: t,
+            length: l,
+            midline,
+            half_widths,
+            outline: Vec::new(),
+            area: 0.0,
+            centroid_from_snout: [0.0; 2],
+            centroid_velocity: [0.0; 2],
+            centroid_acceleration: [0.0; 2],
+            polar_moment: 0.0,
+        };
+        // Moments in the snout frame, then shift everything to the centroid.
+        let points = d.material_points(ACROSS_EXACT);
+        let area: f64 = points.iter().map(|m| m.area).sum();
+        let mean = |f: fn(&MaterialPoint) -> [f64; 2]| -> [f64; 2] {
+            let sum = points.iter().fold([0.0; 2], |acc, m| {
+                let v = f(m);
+                [acc[0] + m.area * v[0], acc[1] + m.area * v[1]]
+            });
+            sum.map(|v| if area > 0.0 { v / area } else { 0.0 })
+        };
+        let c = mean(|m| m.position);
+        let vc = mean(|m| m.velocity);
+        let ac = mean(|m| m.acceleration);
+        for p in &mut d.midline {
+            p.position = sub(p.position, c);
+            p.velocity = sub(p.velocity, vc);
+            p.acceleration = sub(p.acceleration, ac);
+        }
+        d.area = area;
+        d.centroid_from_snout = c;
+        d.centroid_velocity = vc;
+        d.centroid_acceleration = ac;
+        d.polar_moment = d
+            .material_points(ACROSS_EXACT)
+            .iter()
+            .map(|m| m.area * dot(m.position, m.position))
+            .sum();
+        d.outline = outline(&d.midline, &d.half_widths, 1e-12 * l);
+        d
+    }
+
+    /// Time of this deformation, seconds.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Body length, metres.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
+    /// Midline points (metres, m/s, m/s², 1/m) relative to the centroid and its motion.
+    pub fn midline(&self) -> &[MidlinePoint] {
+        &self.midline
+    }
+
+    /// Half-width at each midline point, metres.
+    pub fn half_widths(&self) -> &[f64] {
+        &self.half_widths
+    }
+
+    /// Outline polygon relative to the centroid, metres: the left side p + wN from snout to tail, then
+    /// the right side p − wN back to the snout (closed implicitly, coincident points merged).
+    pub fn outline(&self) -> &[[f64; 2]] {
+        &self.outline
+    }
+
+    /// Body area ∫ 2w ds (trapezoid rule on the midline nodes), m² per unit depth.
+    pub fn area(&self) -> f64 {
+        self.area
+    }
+
+    /// Area of the outline polygon (shoelace), m² per unit depth: what the signed distance encloses.
+    pub fn outline_area(&self) -> f64 {
+        let o = &self.outline;
+        let twice: f64 = (0..o.len())
+            .map(|i| cross(o[i], o[(i + 1) % o.len()]))
+            .sum();
+        0.5 * twice.abs()
+    }
+
+    /// The centroid's position seen from the snout in the kinematic frame, metres (the snout sits at
+    /// minus this relative to the centroid).
+    pub fn centroid_from_snout(&self) -> [f64; 2] {
+        self.centroid_from_snout
+    }
+
+    /// The centroid's velocity in the kinematic frame (snout fixed), m/s: subtracted from every velocity here.
+    pub fn centroid_velocity(&self) -> [f64; 2] {
+        self.centroid_velocity
+    }
+
+    /// The centroid's acceleration in the kinematic frame, m/s²: subtracted from every acceleration here.
+    pub fn centroid_acceleration(&self) -> [f64; 2] {
+        self.centroid_acceleration
+    }
+
+    /// Polar second moment of area about the centroid J = ∫ |q|² dA, m⁴ per unit depth.
+    pub fn polar_moment(&self) -> f64 {
+        self.polar_moment
+    }
+
+    /// A quadrature of the body area relative to the centroid: at every midline node with non-zero
+    /// width, `across` Gauss–Legendre points over n ∈ (−w, w) (`across = 0` is taken as 1), each weighted
+    /// by trapezoid ds × Gauss weight × (1 − nκ). The weights sum to [`Deformation::area`] exactly;
+    /// with `across ≥ 2` the integrals of area, momentum, first and second moments and kinetic energy
+    /// are exact in n.
+    pub fn material_points(&self, across: usize) -> Vec<MaterialPoint> {
+        let rule = gauss_legendre(across.max(1));
+        let n = self.midline.len().saturating_sub(1).max(1);
+        let ds = self.length / n as f64;
+        let mut points = Vec::with_capacity(self.midline.len() * rule.len());
+        for (k, (p, &w)) in self.midline.iter().zip(&self.half_widths).enumerate() {
+            if w <= 0.0 {
+                continue;
+            }
+            let trap = if k == 0 || k == n { 0.5 * ds } else { ds };
+            let (tn, nn) = (p.tangent, p.normal());
+            let (om, al) = (p.angular_velocity, p.angular_acceleration);
+            for &(xi, wi) in &rule {
+                let off = w * xi;
+                // Ṅ = −θ̇ T, N̈ = −θ̈ T − θ̇² N.
+                let nd = tn.map(|v| -om * v);
+                let ndd = [-al * tn[0] - om * om * nn[0], -al * tn[1] - om * om * nn[1]];
+                points.push(MaterialPoint {
+                    s: p.s,
+                    n: off,
+                    position: axpy(p.position, off, nn),
+                    velocity: axpy(p.velocity, off, nd),
+                    acceleration: axpy(p.acceleration, off, ndd),
+                    area: trap * w * wi * (1.0 - off * p.curvature),
+                });
+            }
+        }
+        points
+    }
+}
+
+/// The outline polygon of midline `m` with half-widths `w`, consecutive points closer than `merge` merged.
+fn outline(m: &[MidlinePoint], w: &[f64], merge: f64) -> Vec<[f64; 2]> {
+    let left = m
+        .iter()
+        .zip(w)
+        .map(|(p, &w)| axpy(p.position, w, p.normal()));
+    let right = m
+        .iter()
+        .zip(w)
+        .rev()
+        .map(|(p, &w)| axpy(p.position, -w, p.normal()));
+    let mut poly: Vec<[f64; 2]> = Vec::with_capacity(2 * m.len());
+    for q in left.chain(right) {
+        if poly.last().is_none_or(|&l| norm(sub(q, l)) > merge) {
+            poly.push(q);
+        }
+    }
+    while poly.len() > 1
+        && poly
+            .first()
+            .zip(poly.last())
+            .is_some_and(|(&a, &b)| norm(sub(a, b)) <= merge)
+    {
+        poly.pop();
+    }
+    poly
+}
+
+/// Where a fish is in the lab: the position of its centroid and the direction of its body axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pose {
+    /// Lab position of the area centroid, metres.
+    pub centre: [f64; 2],
+    /// Angle of the snout-to-tail axis from +x, radians: 0 means the fish faces −x and swims towards −x.
+    pub heading: f64,
+}
+
+impl Pose {
+    /// Rotates a kinematic-frame vector into the lab: R(heading)·v.
+    pub fn rotate(&self, v: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.heading.sin_cos();
+        [c * v[0] - s * v[1], s * v[0] + c * v[1]]
+    }
+
+    /// Lab position of a kinematic-frame point `q` given relative to the centroid: centre + R·q (metres).
+    pub fn to_lab(&self, q: [f64; 2]) -> [f64; 2] {
+        let r = self.rotate(q);
+        [self.centre[0] + r[0], self.centre[1] + r[1]]
+    }
+}
+
+/// A fish placed in the lab at one instant: the [`flow::Body<2>`] the solver sees.
+///
+/// The signed distance and the deformation velocity are evaluated on the outline and midline built
+/// for the time given to [`Fish::new`]; asking for another time rebuilds the body for that time (correct,
+/// but slow). The velocity is the deformation only: the solver adds the rigid motion.
+#[derive(Clone, Debug)]
+pub struct Fish {
+    shape: FishShape,
+    pose: Pose,
+    time: f64,
+    deformation: Deformation,
+    outline: Segments,
+    outward: Vec<[f64; 2]>,
+    vertex_normals: Vec<[f64; 2]>,
+    midline: Segments,
+    midline_lab: Vec<LabPoint>,
+    bounds: ([f64; 2], [f64; 2]),
+}
+
+/// A midline point's deformation data rotated into the lab.
+#[derive(Clone, Copy, Debug)]
+struct LabPoint {
+    velocity: [f64; 2],
+    tangent: [f64; 2],
+    normal: [f64; 2],
+    angular_velocity: f64,
+}
+
+impl Fish {
+    /// The fish of `shape` deformed at time `t` (seconds) and placed at `pose`.
+    pub fn new(shape: &FishShape, pose: Pose, t: f64) -> Self {
+        let deformation = shape.at(t);
+        let poly: Vec<[f64; 2]> = deformation
+            .outline
+            .iter()
+            .map(|&q| pose.to_lab(q))
+            .collect();
+        let m = poly.len();
+        let signed: f64 = (0..m).map(|i| cross(poly[i], poly[(i + 1) % m])).sum();
+        let outward: Vec<[f64; 2]> = (0..m)
+            .map(|i| {
+                let d = sub(poly[(i + 1) % m], poly[i]);
+                let r = norm(d);
+                let o = if signed > 0.0 {
+                    [d[1], -d[0]]
+                } else {
+                    [-d[1], d[0]]
+                };
+                if r > 0.0 { o.map(|v| v / r) } else { o }
+            })
+            .collect();
+        let vertex_normals = (0..m)
+            .map(|i| unit(add(outward[(i + m - 1) % m], outward[i])))
+            .collect();
+        let outline = Segments::new(&poly, true);
+        let centre_line: Vec<[f64; 2]> = deformation
+            .midline
+            .iter()
+            .map(|p| pose.to_lab(p.position))
+            .collect();
+        let midline = Segments::new(&centre_line, false);
+        let midline_lab = deformation
+            .midline
+            .iter()
+            .map(|p| LabPoint {
+                velocity: pose.rotate(p.velocity),
+                tangent: pose.rotate(p.tangent),
+                normal: pose.rotate(p.normal()),
+                angular_velocity: p.angular_velocity,
+            })
+            .collect();
+        let bounds = poly.iter().fold(
+            ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+            |(lo, hi), q| {
+                (
+                    [lo[0].min(q[0]), lo[1].min(q[1])],
+                    [hi[0].max(q[0]), hi[1].max(q[1])],
+                )
+            },
+        );
+        Self {
+            shape: *shape,
+            pose,
+            time: t,
+            deformation,
+            outline,
+            outward,
+            vertex_normals,
+            midline,
+            midline_lab,
+            bounds,
+        }
+    }
+
+    /// The deformation this fish was built with.
+    pub fn deformation(&self) -> &Deformation {
+        &self.deformation
+    }
+
+    /// Where the fish is.
+    pub fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// The shape it was built from.
+    pub fn shape(&self) -> &FishShape {
+        &self.shape
+    }
+
+    /// Time it was built for, seconds.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Lab position of the area centroid, metres (the reference point of the rigid motion).
+    pub fn centre(&self) -> [f64; 2] {
+        self.pose.centre
+    }
+
+    /// Runs `f` on this fish, or on one rebuilt for `t` if that is not the time it was built for.
+    fn at_time<R>(&self, t: f64, f: impl FnOnce(&Fish) -> R) -> R {
+        if t == self.time {
+            f(self)
+        } else {
+            f(&Fish::new(&self.shape, self.pose, t))
+        }
+    }
+
+    /// Signed distance (m) and the nearest outline feature of `x`.
+    fn signed(&self, x: [f64; 2]) -> (f64, Nearest) {
+        let near = self.outline.nearest(x);
+        let m = self.outward.len();
+        let foot = self.outline.foot(near);
+        let normal = if near.u > 0.0 && near.u < 1.0 {
+            self.outward[near.index]
+        } else if near.u <= 0.0 {
+            self.vertex_normals[near.index]
+        } else {
+            self.vertex_normals[(near.index + 1) % m]
+        };
+        let side = dot(sub(x, foot), normal);
+        let d = near.dist2.sqrt();
+        (if side < 0.0 { -d } else { d }, near)
+    }
+}
+
+impl flow::Body<2> for Fish {
+    fn distance(&self, x: [f64; 2], t: f64) -> f64 {
+        self.at_time(t, |f| f.signed(x).0)
+    }
+
+    fn velocity(&self, x: [f64; 2], t: f64) -> [f64; 2] {
+        self.at_time(t, |f| {
+            let near = f.midline.nearest(x);
+            let (a, b) = (&f.midline_lab[near.index], &f.midline_lab[near.index + 1]);
+            let u = near.u;
+            let lerp =
+                |p: [f64; 2], q: [f64; 2]| [p[0] + u * (q[0] - p[0]), p[1] + u * (q[1] - p[1])];
+            let normal = unit(lerp(a.normal, b.normal));
+            let tangent = unit(lerp(a.tangent, b.tangent));
+            let n = dot(sub(x, f.midline.foot(near)), normal);
+            let omega = a.angular_velocity + u * (b.angular_velocity - a.angular_velocity);
+            axpy(lerp(a.velocity, b.velocity), -n * omega, tangent)
+        })
+    }
+
+    fn bounds(&self, t: f64) -> ([f64; 2], [f64; 2]) {
+        self.at_time(t, |f| f.bounds)
+    }
+
+    fn normal(&self, x: [f64; 2], t: f64, _h: f64) -> [f64; 2] {
+        self.at_time(t, |f| {
+            let (d, near) = f.signed(x);
+            let m = f.outward.len();
+            if near.u > 0.0 && near.u < 1.0 {
+                return f.outward[near.index];
+            }
+            let vertex = if near.u <= 0.0 {
+                near.index
+            } else {
+                (near.index + 1) % m
+            };
+            // At a vertex the distance gradient is the direction from the vertex, outward.
+            let r = sub(x, f.outline.point(vertex));
+            let len = norm(r);
+            if len > 1e-9 * f.shape.length {
+                let sign = if d < 0.0 { -1.0 } else { 1.0 };
+                r.map(|v| sign * v / len)
+            } else {
+                f.vertex_normals[vertex]
+            }
+        })
+    }
+}
+
+/// The nearest point of a polyline: segment index, parameter along it and squared distance.
+#[derive(Clone, Copy, Debug)]
+struct Nearest {
+    index: usize,
+    u: f64,
+    dist2: f64,
+}
+
+/// Most segments in a leaf of the bounding-box tree.
+const LEAF: usize = 8;
+
+/// The segments of a polyline with a bounding-box tree over runs of consecutive segments (a chain's
+/// runs have tight boxes), for exact nearest-point queries in O(log n) away from the curve.
+#[derive(Clone, Debug)]
+struct Segments {
+    start: Vec<[f64; 2]>,
+    dir: Vec<[f64; 2]>,
+    inv_len2: Vec<f64>,
+    nodes: Vec<Node>,
+}
+
+/// A run of segments `first..last` with its bounding box and, unless a leaf, its two halves.
+#[derive(Clone, Copy, Debug)]
+struct Node {
+    lo: [f64; 2],
+    hi: [f64; 2],
+    first: usize,
+    last: usize,
+    children: Option<(usize, usize)>,
+}
+
+impl Segments {
+    /// Segments joining consecutive `points`, and the last to the first when `closed`.
+    fn new(points: &[[f64; 2]], closed: bool) -> Self {
+        let m = points.len();
+        let count = if closed { m } else { m.saturating_sub(1) };
+        let start: Vec<[f64; 2]> = points[..count].to_vec();
+        let dir: Vec<[f64; 2]> = (0..count)
+            .map(|i| sub(points[(i + 1) % m], points[i]))
+            .collect();
+        let inv_len2 = dir
+            .iter()
+            .map(|d| {
+                let l2 = dot(*d, *d);
+                if l2 > 0.0 { 1.0 / l2 } else { 0.0 }
+            })
+            .collect();
+        let mut segments = Self {
+            start,
+            dir,
+            inv_len2,
+            nodes: Vec::new(),
+        };
+        if count > 0 {
+            segments.build(0, count);
+        }
+        segments
+    }
+
+    /// Adds the node of segments `first..last` (and its subtree); returns its index.
+    fn build(&mut self, first: usize, last: usize) -> usize {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for i in first..last {
+            for q in [self.start[i], add(self.start[i], self.dir[i])] {
+                lo = [lo[0].min(q[0]), lo[1].min(q[1])];
+                hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+            }
+        }
+        let index = self.nodes.len();
+        self.nodes.push(Node {
+            lo,
+            hi,
+            first,
+            last,
+            children: None,
+        });
+        if last - first > LEAF {
+            let mid = first + (last - first) / 2;
+            let left = self.build(first, mid);
+            let right = self.build(mid, last);
+            self.nodes[index].children = Some((left, right));
+        }
+        index
+    }
+
+    /// The `i`-th vertex.
+    fn point(&self, i: usize) -> [f64; 2] {
+        self.start[i]
+    }
+
+    /// The nearest point itself.
+    fn foot(&self, near: Nearest) -> [f64; 2] {
+        axpy(self.start[near.index], near.u, self.dir[near.index])
+    }
+
+    /// Nearest point to `x` on any segment: depth-first through the tree, nearer half first, skipping
+    /// every box farther than the best point so far.
+    fn nearest(&self, x: [f64; 2]) -> Nearest {
+        let mut best = Nearest {
+            index: 0,
+            u: 0.0,
+            dist2: f64::INFINITY,
+        };
+        if self.nodes.is_empty() {
+            return best;
+        }
+        // Depth ≤ log2(n / LEAF) + 1, at most one pending sibling per level.
+        let mut stack = [0usize; 128];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top]];
+            if box_dist2(x, node) >= best.dist2 {
+                continue;
+            }
+            match node.children {
+                None => (node.first..node.last).for_each(|s| self.test(s, x, &mut best)),
+                Some((a, b)) => {
+                    let (da, db) = (box_dist2(x, &self.nodes[a]), box_dist2(x, &self.nodes[b]));
+                    let (near, far) = if da <= db { (a, b) } else { (b, a) };
+                    if top + 2 <= stack.len() {
+                        stack[top] = far;
+                        stack[top + 1] = near;
+                        top += 2;
+                    } else {
+                        // Unreachable for any polyline that fits in memory; stay exact regardless.
+                        (node.first..node.last).for_each(|s| self.test(s, x, &mut best));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Updates `best` with segment `s`.
+    fn test(&self, s: usize, x: [f64; 2], best: &mut Nearest) {
+        let w = sub(x, self.start[s]);
+        let d = self.dir[s];
+        let u = (dot(w, d) * self.inv_len2[s]).clamp(0.0, 1.0);
+        let e = [w[0] - u * d[0], w[1] - u * d[1]];
+        let d2 = dot(e, e);
+        if d2 < best.dist2 {
+            *best = Nearest {
+                index: s,
+                u,
+                dist2: d2,
+            };
+        }
+    }
+}
+
+/// Squared distance from `x` to the box of `node` (0 inside).
+fn box_dist2(x: [f64; 2], node: &Node) -> f64 {
+    let dx = (node.lo[0] - x[0]).max(x[0] - node.hi[0]).max(0.0);
+    let dy = (node.lo[1] - x[1]).max(x[1] - node.hi[1]).max(0.0);
+    dx * dx + dy * dy
+}
+
+fn add(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] + b[0], a[1] + b[1]]
+}
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+/// a + s·b.
+fn axpy(a: [f64; 2], s: f64, b: [f64; 2]) -> [f64; 2] {
+    [a[0] + s * b[0], a[1] + s * b[1]]
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[1] - a[1] * b[0]
+}
+
+fn norm(a: [f64; 2]) -> f64 {
+    a[0].hypot(a[1])
+}
+
+/// `a` scaled to unit length (unchanged if zero).
+fn unit(a: [f64; 2]) -> [f64; 2] {
+    let r = norm(a);
+    if r > 0.0 { a.map(|v| v / r) } else { a }
+}
