@@ -72,8 +72,8 @@ fn total_momentum(sim: &Simulation<2>) -> [f64; 2] {
     let (lo, hi) = g.interior();
     let mut p = [0.0; 2];
     g.for_range(lo, hi, |i, _| {
-        for a in 0..2 {
-            p[a] += sim.velocity()[a][i];
+        for (pa, ua) in p.iter_mut().zip(sim.velocity()) {
+            *pa += ua[i];
         }
     });
     p.map(|v| v * g.cell_volume())

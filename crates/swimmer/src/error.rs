@@ -3,7 +3,7 @@
 use thiserror::Error;
 
 /// What can go wrong in building a fish: a parameter outside the range the model accepts.
-#[derive(Clone, Debug, Error, PartialEq)]
+#[derive(Debug, Error)]
 pub enum SwimmerError {
     /// A configuration value is outside what the model accepts.
     #[error("{field}: {value} is not allowed; expected {allowed}")]
@@ -15,6 +15,9 @@ pub enum SwimmerError {
         /// The value given.
         value: f64,
     },
+    /// The flow solver refused the set-up or failed (e.g. diverged).
+    #[error(transparent)]
+    Flow(#[from] flow::FlowError),
 }
 
 impl SwimmerError {

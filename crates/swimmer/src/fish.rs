@@ -437,11 +437,6 @@ impl Fish {
         self.time
     }
 
-    /// Lab position of the area centroid, metres (the reference point of the rigid motion).
-    pub fn centre(&self) -> [f64; 2] {
-        self.pose.centre
-    }
-
     /// Runs `f` on this fish, or on one rebuilt for `t` if that is not the time it was built for.
     fn at_time<R>(&self, t: f64, f: impl FnOnce(&Fish) -> R) -> R {
         if t == self.time {
@@ -470,6 +465,11 @@ impl Fish {
 }
 
 impl flow::Body<2> for Fish {
+    /// Lab position of the area centroid, metres (the reference point of the rigid motion).
+    fn centre(&self, _t: f64) -> [f64; 2] {
+        self.pose.centre
+    }
+
     fn distance(&self, x: [f64; 2], t: f64) -> f64 {
         self.at_time(t, |f| f.signed(x).0)
     }

@@ -8,8 +8,10 @@ pub mod fish;
 pub mod kinematics;
 pub mod profile;
 mod quadrature;
+pub mod swim;
 
 pub use error::SwimmerError;
 pub use fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
 pub use kinematics::{Envelope, Midline, MidlinePoint, Undulation};
 pub use profile::Profile;
+pub use swim::{Fluid, Motion, Numerics, Sample, SwimSetup, Swimmer, Window};

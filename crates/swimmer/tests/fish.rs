@@ -405,7 +405,7 @@ fn another_time_rebuilds_the_body() {
     assert_eq!(fish.distance(x, 0.013), later.distance(x, 0.013));
     assert_eq!(fish.velocity(x, 0.013), later.velocity(x, 0.013));
     assert_ne!(fish.distance(x, 0.0), later.distance(x, 0.013));
-    assert_eq!(fish.centre(), pose.centre);
+    assert_eq!(flow::Body::centre(&fish, 0.0), pose.centre);
 }
 
 #[test]

@@ -1,0 +1,508 @@
+//! A fish swimming freely (3 degrees of freedom in the plane) in a window that follows it.
+//!
+//! The flow is solved in a frame translating along x with velocity `V_f(t)`: before every step the
+//! whole flow is shifted by the change of `V_f` (an exact Galilean change of frame, see
+//! [`flow::Simulation::shift_frame`]), so the window keeps the fish near its starting place while the
+//! wake leaves through the convective outflow behind it. Nothing fictitious is left: pressures and
+//! stresses are frame-independent and velocities are reported in the lab (`frame + V_f`).
+//!
+//! The rigid motion of a free fish comes from momentum conservation with the fluid under its mask
+//! (see `flow::rigid`); its pose advances by second-order Adams–Bashforth from the lab velocities of
+//! the last two steps, and the body is rebuilt at the new pose and time before each step.
+
+use flow::forces::surface_elements;
+use flow::{Boundaries, FlowSettings, Grid, Inflow, Side, Simulation};
+
+use crate::error::{SwimmerError, require};
+use crate::fish::{Fish, FishShape, MaterialPoint, Pose};
+
+/// Fluid properties (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fluid {
+    /// Density ρ, kg/m³.
+    pub density: f64,
+    /// Kinematic viscosity ν, m²/s.
+    pub viscosity: f64,
+}
+
+impl Fluid {
+    /// Water at about 20 °C: ρ = 1000 kg/m³, ν = 1.0e-6 m²/s.
+    pub fn water() -> Self {
+        Self {
+            density: 1000.0,
+            viscosity: 1.0e-6,
+        }
+    }
+}
+
+/// The box that follows the fish, in body lengths from the snout of the straight starting body
+/// (the fish lies along +x from its snout at x = 0 and swims towards −x), and its resolution.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Window {
+    /// Cells per body length (L/h).
+    pub cells_per_length: usize,
+    /// Clear water in front of the snout, body lengths.
+    pub ahead: f64,
+    /// Clear water behind the tail, body lengths (the wake leaves through this end).
+    pub behind: f64,
+    /// Half the height of the box, body lengths (the fish lies on its centre line).
+    pub half_height: f64,
+}
+
+/// Numerical settings of the flow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Numerics {
+    /// Convective Courant number, in (0, 1].
+    pub cfl: f64,
+    /// BDIM kernel half-width, cells.
+    pub kernel_width: f64,
+    /// Pressure tolerance on max|∇·u| h / U.
+    pub pressure_tolerance: f64,
+}
+
+/// How the body moves.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Motion {
+    /// Free swimming, starting at rest.
+    Free,
+    /// Held at a constant forward speed (m/s) for the whole run: the steady-glide drag of a straight body.
+    Tow {
+        /// Forward speed, m/s.
+        speed: f64,
+    },
+    /// Held at `speed` (m/s) until `release` (s), then free: a coast released at a given speed.
+    Released {
+        /// Forward speed while held, m/s.
+        speed: f64,
+        /// Release time, s.
+        release: f64,
+    },
+}
+
+/// Everything a swimming run needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwimSetup {
+    /// The fish: profile, undulation (with its burst envelope), length, outline resolution.
+    pub shape: FishShape,
+    /// The water.
+    pub fluid: Fluid,
+    /// The box and its resolution.
+    pub window: Window,
+    /// Numerical settings.
+    pub numerics: Numerics,
+    /// Free, towed or released.
+    pub motion: Motion,
+}
+
+/// Fewest cells across the body's thickest section the solver accepts: the BDIM band (two kernel
+/// half-widths) must leave a solid core.
+const MIN_CELLS_ACROSS: f64 = 4.0;
+
+/// How fast the window recentres on the fish when it drifts from its starting place, seconds.
+const RECENTRE_TIME: f64 = 0.1;
+
+impl SwimSetup {
+    /// Checks the set-up: positive sizes, a box that holds the swimming fish, a grid fine enough to
+    /// resolve the body's thickness.
+    pub fn validate(&self) -> Result<(), SwimmerError> {
+        self.shape.validate()?;
+        let f = &self.fluid;
+        require(f.density > 0.0 && f.density.is_finite(), "fluid.density", "a density > 0 in kg/m³", f.density)?;
+        require(f.viscosity > 0.0 && f.viscosity.is_finite(), "fluid.viscosity", "a kinematic viscosity > 0 in m²/s", f.viscosity)?;
+        let w = &self.window;
+        require(w.ahead >= 0.5, "window.ahead", "at least 0.5 body lengths of water ahead of the snout", w.ahead)?;
+        require(w.behind >= 0.5, "window.behind", "at least 0.5 body lengths of water behind the tail", w.behind)?;
+        let sway = 0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width();
+        require(
+            w.half_height >= sway + 0.25,
+            "window.half_height",
+            &format!("at least {:.3} body lengths (half the tail amplitude, the body's half-width and 0.25 L of water)", sway + 0.25),
+            w.half_height,
+        )?;
+        let across = 2.0 * self.shape.profile.max_half_width() * w.cells_per_length as f64;
+        let needed = (MIN_CELLS_ACROSS / (2.0 * self.shape.profile.max_half_width())).ceil();
+        require(
+            across >= MIN_CELLS_ACROSS,
+            "window.cells_per_length",
+            &format!("at least {needed} cells per body length (the thickest section must span {MIN_CELLS_ACROSS} cells)"),
+            w.cells_per_length as f64,
+        )?;
+        match self.motion {
+            Motion::Free => Ok(()),
+            Motion::Tow { speed } => require(speed > 0.0 && speed.is_finite(), "motion.speed", "a tow speed > 0 in m/s", speed),
+            Motion::Released { speed, release } => {
+                require(speed > 0.0 && speed.is_finite(), "motion.speed", "a release speed > 0 in m/s", speed)?;
+                require(release >= 0.0 && release.is_finite(), "motion.release", "a release time ≥ 0 in s", release)
+            }
+        }
+    }
+
+    /// A velocity scale for the solver's tolerances and first step: the fastest of the tail's
+    /// lateral speed, the tow speed and one body length per second (m/s).
+    pub fn velocity_scale(&self) -> f64 {
+        let u = &self.shape.undulation;
+        let tail = std::f64::consts::PI * u.frequency * u.tail_amplitude() * self.shape.length;
+        let tow = match self.motion {
+            Motion::Free => 0.0,
+            Motion::Tow { speed } | Motion::Released { speed, .. } => speed,
+        };
+        tail.max(tow).max(self.shape.length)
+    }
+}
+
+/// What the fish and the flow did in one step (SI, lab frame).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub time: f64,
+    /// Lab position of the centroid, m.
+    pub position: [f64; 2],
+    /// Heading of the snout-to-tail axis from +x, rad.
+    pub heading: f64,
+    /// Forward speed (along the snout direction), m/s.
+    pub speed: f64,
+    /// Lab velocity of the centroid, m/s.
+    pub velocity: [f64; 2],
+    /// Angular velocity, rad/s.
+    pub angular_velocity: f64,
+    /// Pressure thrust and drag (sums of the forward and backward element forces), N/m.
+    pub pressure_thrust: f64,
+    /// Pressure drag, N/m (positive).
+    pub pressure_drag: f64,
+    /// Shear (viscous) thrust, N/m.
+    pub shear_thrust: f64,
+    /// Shear drag, N/m (positive).
+    pub shear_drag: f64,
+    /// Total hydrodynamic force on the body, N/m (lab axes).
+    pub force: [f64; 2],
+    /// Power the body delivers to the fluid, P_hydro = −∮ t·u dS, W/m.
+    pub hydro_power: f64,
+    /// Rate of change of the body's kinetic energy, P_body = ∫ ρ a·u dV, W/m.
+    pub body_power: f64,
+    /// Kinetic energy of the body, J/m.
+    pub body_energy: f64,
+    /// Energy spent so far, E = ∫ (P_hydro + P_body) dt, J/m.
+    pub energy: f64,
+    /// Distance travelled by the centroid so far, m.
+    pub distance: f64,
+    /// Wetted perimeter of the body, m.
+    pub wetted_perimeter: f64,
+    /// Pressure-solver V-cycles of the two stages.
+    pub cycles: [usize; 2],
+}
+
+impl Sample {
+    /// Total thrust, N/m.
+    pub fn thrust(&self) -> f64 {
+        self.pressure_thrust + self.shear_thrust
+    }
+    /// Total drag, N/m (positive).
+    pub fn drag(&self) -> f64 {
+        self.pressure_drag + self.shear_drag
+    }
+    /// Power the fish spends, P = P_hydro + P_body, W/m.
+    pub fn power(&self) -> f64 {
+        self.hydro_power + self.body_power
+    }
+}
+
+/// The state of a swimming run: the flow, the fish and the moving frame.
+pub struct Swimmer {
+    setup: SwimSetup,
+    sim: Simulation<2>,
+    /// Pose in frame coordinates.
+    pose: Pose,
+    /// Where the window keeps the centroid (frame x), m.
+    home: f64,
+    /// Lab x of the frame origin, m.
+    frame_position: f64,
+    /// Lab x-velocity of the frame, m/s.
+    frame_velocity: f64,
+    /// Lab velocity and angular velocity now and one step before.
+    velocity: [[f64; 2]; 2],
+    angular: [f64; 2],
+    free: bool,
+    last: Sample,
+}
+
+/// The part of a swimming run's state outside the flow fields, for checkpoints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SwimState {
+    /// Pose in frame coordinates (centre m, heading rad).
+    pub pose: Pose,
+    /// Lab x of the frame origin, m.
+    pub frame_position: f64,
+    /// Lab x-velocity of the frame, m/s.
+    pub frame_velocity: f64,
+    /// Lab velocity now and one step before, m/s.
+    pub velocity: [[f64; 2]; 2],
+    /// Angular velocity now and one step before, rad/s.
+    pub angular: [f64; 2],
+    /// Whether the body is free.
+    pub free: bool,
+    /// The last sample (its energy and distance carry on).
+    pub last: Sample,
+}
+
+impl Swimmer {
+    /// Builds the flow at rest (or, for a tow, in a frame moving with the body) with the fish in it.
+    pub fn new(setup: SwimSetup) -> Result<Self, SwimmerError> {
+        setup.validate()?;
+        let l = setup.shape.length;
+        let w = &setup.window;
+        let h = l / w.cells_per_length as f64;
+        let nx = ((w.ahead + 1.0 + w.behind) * w.cells_per_length as f64).round() as usize;
+        let ny = (2.0 * w.half_height * w.cells_per_length as f64).round() as usize;
+        let grid = Grid::new([nx, ny], h, [-w.ahead * l, -w.half_height * l])?;
+        let bc = Boundaries {
+            sides: [
+                [Side::Inflow(Inflow::Uniform { velocity: [0.0; 2] }), Side::Outflow],
+                [Side::Slip, Side::Slip],
+            ],
+        };
+        let scale = setup.velocity_scale();
+        let mut settings = FlowSettings::new(setup.fluid.viscosity, scale, h);
+        settings.density = setup.fluid.density;
+        settings.cfl = setup.numerics.cfl;
+        settings.kernel_width = setup.numerics.kernel_width;
+        settings.pressure_tolerance = setup.numerics.pressure_tolerance;
+        let c0 = setup.shape.at(0.0).centroid_from_snout();
+        let pose = Pose {
+            centre: [c0[0] * l, c0[1] * l],
+            heading: 0.0,
+        };
+        let fish = Fish::new(&setup.shape, pose, 0.0);
+        let mut sim = Simulation::new(grid, bc, settings, vec![Box::new(fish)], true)?;
+        let free = matches!(setup.motion, Motion::Free);
+        let mut frame_velocity = 0.0;
+        match setup.motion {
+            Motion::Free => sim.set_free(0)?,
+            Motion::Tow { speed } | Motion::Released { speed, .. } => {
+                frame_velocity = -speed;
+                sim.shift_frame([frame_velocity, 0.0])?;
+            }
+        }
+        let v0 = [frame_velocity, 0.0];
+        let mut me = Self {
+            setup,
+            sim,
+            pose,
+            home: pose.centre[0],
+            frame_position: 0.0,
+            frame_velocity,
+            velocity: [v0; 2],
+            angular: [0.0; 2],
+            free,
+            last: Sample::default(),
+        };
+        me.last = me.measure(0.0, 0.0, [0, 0]);
+        Ok(me)
+    }
+
+    /// Advances one time step and returns what happened in it.
+    pub fn step(&mut self) -> Result<Sample, SwimmerError> {
+        let dt = self.sim.next_step();
+        let t0 = self.sim.time();
+        if let Motion::Released { release, .. } = self.setup.motion
+            && !self.free
+            && t0 >= release
+        {
+            self.sim.set_free(0)?;
+            self.free = true;
+        }
+        if self.free {
+            let target = self.velocity[0][0] + (self.pose.centre[0] - self.home) / RECENTRE_TIME;
+            self.sim.shift_frame([target - self.frame_velocity, 0.0])?;
+            self.frame_velocity = target;
+            let [now, before] = self.velocity;
+            for d in 0..2 {
+                let lab = 1.5 * now[d] - 0.5 * before[d];
+                let frame = if d == 0 { lab - self.frame_velocity } else { lab };
+                self.pose.centre[d] += dt * frame;
+            }
+            self.pose.heading += dt * (1.5 * self.angular[0] - 0.5 * self.angular[1]);
+        }
+        self.frame_position += dt * self.frame_velocity;
+        let t1 = t0 + dt;
+        let fish = Fish::new(&self.setup.shape, self.pose, t1);
+        self.sim.replace_body(0, Box::new(fish))?;
+        let stats = self.sim.step()?;
+        let (v, w) = match self.sim.rigid_velocity(0) {
+            Some(r) if self.free => ([r.linear[0] + self.frame_velocity, r.linear[1]], r.angular[2]),
+            _ => ([self.frame_velocity, 0.0], 0.0),
+        };
+        self.velocity = [v, self.velocity[0]];
+        self.angular = [w, self.angular[0]];
+        let cycles = [stats.pressure[0].cycles, stats.pressure[1].cycles];
+        let sample = self.measure(dt, t1, cycles);
+        self.last = sample;
+        Ok(sample)
+    }
+
+    /// Measures forces, powers and energies at the current time (`dt` is the step just taken, 0 at
+    /// the start).
+    fn measure(&self, dt: f64, t: f64, cycles: [usize; 2]) -> Sample {
+        let rho = self.setup.fluid.density;
+        let pose = self.pose;
+        let (sin, cos) = pose.heading.sin_cos();
+        let forward = [-cos, -sin];
+        let frame = [self.frame_velocity, 0.0];
+        let mut s = Sample {
+            time: t,
+            position: [pose.centre[0] + self.frame_position, pose.centre[1]],
+            heading: pose.heading,
+            velocity: self.velocity[0],
+            speed: dot(self.velocity[0], forward),
+            angular_velocity: self.angular[0],
+            cycles,
+            ..Sample::default()
+        };
+        for e in surface_elements(&self.sim, 0) {
+            let split = |f: [f64; 2]| {
+                let c = dot(f, forward);
+                (c.max(0.0), (-c).max(0.0))
+            };
+            let (tp, dp) = split(e.pressure);
+            let (tv, dv) = split(e.viscous);
+            s.pressure_thrust += tp;
+            s.pressure_drag += dp;
+            s.shear_thrust += tv;
+            s.shear_drag += dv;
+            let f = [e.pressure[0] + e.viscous[0], e.pressure[1] + e.viscous[1]];
+            s.force[0] += f[0];
+            s.force[1] += f[1];
+            let u = [e.velocity[0] + frame[0], e.velocity[1] + frame[1]];
+            s.hydro_power -= dot(f, u);
+        }
+        let deformation = self.setup.shape.at(t);
+        s.wetted_perimeter = perimeter(deformation.outline());
+        let points = deformation.material_points(3);
+        let acc = if dt > 0.0 {
+            let [now, before] = self.velocity;
+            [(now[0] - before[0]) / dt, (now[1] - before[1]) / dt]
+        } else {
+            [0.0; 2]
+        };
+        let spin_rate = if dt > 0.0 { (self.angular[0] - self.angular[1]) / dt } else { 0.0 };
+        let (ke, power) = body_energetics(&points, pose, self.velocity[0], self.angular[0], acc, spin_rate);
+        s.body_energy = rho * ke;
+        s.body_power = rho * power;
+        let prev = &self.last;
+        s.energy = prev.energy + 0.5 * dt * (prev.power() + s.power());
+        let step = [s.position[0] - prev.position[0], s.position[1] - prev.position[1]];
+        s.distance = prev.distance + if dt > 0.0 { step[0].hypot(step[1]) } else { 0.0 };
+        s
+    }
+
+    /// The last sample.
+    pub fn last(&self) -> Sample {
+        self.last
+    }
+    /// The set-up.
+    pub fn setup(&self) -> &SwimSetup {
+        &self.setup
+    }
+    /// The flow.
+    pub fn simulation(&self) -> &Simulation<2> {
+        &self.sim
+    }
+    /// Lab x of the window's origin, m (add it to frame positions to get lab positions).
+    pub fn frame_position(&self) -> f64 {
+        self.frame_position
+    }
+    /// Body mass per unit depth (neutrally buoyant: ρ times the body area), kg/m.
+    pub fn mass(&self) -> f64 {
+        self.setup.fluid.density * self.setup.shape.at(0.0).area()
+    }
+
+    /// The state outside the flow fields.
+    pub fn state(&self) -> SwimState {
+        SwimState {
+            pose: self.pose,
+            frame_position: self.frame_position,
+            frame_velocity: self.frame_velocity,
+            velocity: self.velocity,
+            angular: self.angular,
+            free: self.free,
+            last: self.last,
+        }
+    }
+
+    /// Restores a saved run: the state outside the flow and the flow fields (velocity in the
+    /// frame, kinematic pressure, time, steps, next step); the fish is rebuilt at its pose.
+    pub fn restore(&mut self, state: SwimState, fields: FlowFields) -> Result<(), SwimmerError> {
+        self.sim.shift_frame([state.frame_velocity - self.frame_velocity, 0.0])?;
+        if state.free && !self.free {
+            self.sim.set_free(0)?;
+        }
+        self.pose = state.pose;
+        self.frame_position = state.frame_position;
+        self.frame_velocity = state.frame_velocity;
+        self.velocity = state.velocity;
+        self.angular = state.angular;
+        self.free = state.free;
+        self.last = state.last;
+        let fish = Fish::new(&self.setup.shape, self.pose, fields.time);
+        self.sim.replace_body(0, Box::new(fish))?;
+        self.sim
+            .restore(fields.velocity, fields.pressure, fields.time, fields.steps, fields.dt)?;
+        Ok(())
+    }
+}
+
+/// The flow fields of a checkpoint.
+pub struct FlowFields {
+    /// Velocity components in the window's frame (padded layout), m/s.
+    pub velocity: [Vec<f64>; 2],
+    /// Kinematic pressure (padded layout), m²/s².
+    pub pressure: Vec<f64>,
+    /// Time, s.
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Next time step, s.
+    pub dt: f64,
+}
+
+/// Kinetic energy ∫ ½|u|² dA and power ∫ a·u dA of the body per unit density, from its material
+/// points (relative to the centroid, kinematic frame) under the rigid motion: lab velocity
+/// u = U + Ω × r + R v and acceleration a = dU/dt + dΩ/dt × r − Ω² r + 2 Ω × R v + R a_def.
+fn body_energetics(
+    points: &[MaterialPoint],
+    pose: Pose,
+    velocity: [f64; 2],
+    spin: f64,
+    acceleration: [f64; 2],
+    spin_rate: f64,
+) -> (f64, f64) {
+    let (mut ke, mut power) = (0.0, 0.0);
+    let perp = |v: [f64; 2]| [-v[1], v[0]];
+    for p in points {
+        let r = pose.rotate(p.position);
+        let v = pose.rotate(p.velocity);
+        let a_def = pose.rotate(p.acceleration);
+        let (pr, pv) = (perp(r), perp(v));
+        let u = [velocity[0] + spin * pr[0] + v[0], velocity[1] + spin * pr[1] + v[1]];
+        let a: [f64; 2] = std::array::from_fn(|d| {
+            acceleration[d] + spin_rate * pr[d] - spin * spin * r[d] + 2.0 * spin * pv[d] + a_def[d]
+        });
+        ke += 0.5 * p.area * dot(u, u);
+        power += p.area * dot(a, u);
+    }
+    (ke, power)
+}
+
+fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
+    a[0] * b[0] + a[1] * b[1]
+}
+
+/// Length of a closed polygon, m.
+fn perimeter(poly: &[[f64; 2]]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let (a, b) = (poly[i], poly[(i + 1) % n]);
+            (b[0] - a[0]).hypot(b[1] - a[1])
+        })
+        .sum()
+}
