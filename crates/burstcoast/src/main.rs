@@ -12,6 +12,15 @@ mod progress;
 mod run_cmd;
 mod staged;
 mod validate_cmd;
+// The swimming run is the first caller; until then only the module's tests use it.
+#[cfg_attr(
+    not(test),
+    expect(
+        dead_code,
+        reason = "vorticity pictures are written by the coming swimming run"
+    )
+)]
+mod vorticity_image;
 mod vtk;
 
 use clap::{Parser, Subcommand};

@@ -4,15 +4,21 @@
 use anyhow::{Result, anyhow, bail};
 use serde::Serialize;
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// The hidden temporary file beside `path` (`dir/.name.tmp`) that atomic writers fill before
+/// renaming it over `path`.
+pub fn temp_path(path: &Path) -> Result<PathBuf> {
+    let name = path
+        .file_name()
+        .ok_or_else(|| anyhow!("{}: not a file path", path.display()))?;
+    Ok(path.with_file_name(format!(".{}.tmp", name.to_string_lossy())))
+}
 
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed to disk, then renamed
 /// over `path`, so a reader (or a killed run) never sees a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let name = path
-        .file_name()
-        .ok_or_else(|| anyhow!("{}: not a file path", path.display()))?;
-    let tmp = path.with_file_name(format!(".{}.tmp", name.to_string_lossy()));
+    let tmp = temp_path(path)?;
     let write = || -> std::io::Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

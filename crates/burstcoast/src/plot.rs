@@ -55,7 +55,9 @@ pub const PALETTE: [RGBColor; 4] = [
     RGBColor(120, 120, 120),
 ];
 
-fn register_font() {
+/// Registers the embedded font as plotters' `sans-serif` (once per process), so text renders on a
+/// machine without system fonts.
+pub fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The font is a compile-time constant known to parse; a failure would only lose text, not data.
