@@ -4,6 +4,7 @@
 //! the swimming run works in SI (metres, seconds, kilograms per unit depth in 2D).
 
 pub mod error;
+pub mod filter;
 pub mod fish;
 pub mod kinematics;
 pub mod profile;
