@@ -704,7 +704,7 @@ fn length_error(field: &str, want: usize, got: usize) -> FlowError {
 }
 
 /// A TOML error as one line with the line number of its span.
-fn toml_message(e: &toml::de::Error, text: &str) -> String {
+pub(crate) fn toml_message(e: &toml::de::Error, text: &str) -> String {
     let msg = e.message().trim().replace('\n', " ");
     match e.span() {
         Some(span) => {
@@ -717,7 +717,7 @@ fn toml_message(e: &toml::de::Error, text: &str) -> String {
 
 /// Prefixes a deserialisation message with its field path, moving the names serde puts in the
 /// message ("missing field `x`", "unknown field `x`") into the path.
-fn field_message(path: &str, msg: &str) -> String {
+pub(crate) fn field_message(path: &str, msg: &str) -> String {
     let join = |name: &str| {
         if path.is_empty() || path == "." {
             name.to_string()

@@ -1,4 +1,4 @@
-//! `burstcoast`: the command line over the `flow` and `gait` libraries.
+//! `burstcoast`: the command line over the `flow`, `swimmer` and `gait` libraries.
 
 mod bench_cmd;
 mod case;
@@ -11,15 +11,10 @@ mod plot_gait;
 mod progress;
 mod run_cmd;
 mod staged;
+mod swim_case;
+mod swim_cmd;
+mod swim_series;
 mod validate_cmd;
-// The swimming run is the first caller; until then only the module's tests use it.
-#[cfg_attr(
-    not(test),
-    expect(
-        dead_code,
-        reason = "vorticity pictures are written by the coming swimming run"
-    )
-)]
 mod vorticity_image;
 mod vtk;
 

@@ -32,6 +32,11 @@ pub struct RunArgs {
 
 /// Runs `burstcoast run`.
 pub fn run(args: &RunArgs) -> Result<()> {
+    if let Ok(text) = std::fs::read_to_string(&args.case)
+        && crate::swim_case::SwimCase::is_swimming(&text)
+    {
+        return crate::swim_cmd::run(args);
+    }
     let case = Case::load(&args.case)?;
     match case.dimension {
         2 => Runner::<2>::new(case, args)?.run(args.stop_after),
@@ -508,7 +513,7 @@ fn control_volume<const D: usize>(problem: &Problem<D>, ball: &flow::Ball<D>) ->
 }
 
 /// The `.vti` bytes of the current flow: velocity, pressure, vorticity and body mask at cell centres.
-fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
+pub(crate) fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
     let g = sim.grid();
     let image = Image {
         cells: std::array::from_fn(|d| if d < D { g.n[d] } else { 1 }),

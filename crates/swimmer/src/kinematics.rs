@@ -621,6 +621,7 @@ mod tests {
     fn invalid_parameters_name_their_field() {
         let field = |r: Result<Undulation, SwimmerError>| match r {
             Err(SwimmerError::Invalid { field, .. }) => field,
+            Err(e) => format!("another error: {e}"),
             Ok(_) => String::from("accepted"),
         };
         assert_eq!(

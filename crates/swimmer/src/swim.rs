@@ -107,16 +107,40 @@ impl SwimSetup {
     pub fn validate(&self) -> Result<(), SwimmerError> {
         self.shape.validate()?;
         let f = &self.fluid;
-        require(f.density > 0.0 && f.density.is_finite(), "fluid.density", "a density > 0 in kg/m³", f.density)?;
-        require(f.viscosity > 0.0 && f.viscosity.is_finite(), "fluid.viscosity", "a kinematic viscosity > 0 in m²/s", f.viscosity)?;
+        require(
+            f.density > 0.0 && f.density.is_finite(),
+            "fluid.density",
+            "a density > 0 in kg/m³",
+            f.density,
+        )?;
+        require(
+            f.viscosity > 0.0 && f.viscosity.is_finite(),
+            "fluid.viscosity",
+            "a kinematic viscosity > 0 in m²/s",
+            f.viscosity,
+        )?;
         let w = &self.window;
-        require(w.ahead >= 0.5, "window.ahead", "at least 0.5 body lengths of water ahead of the snout", w.ahead)?;
-        require(w.behind >= 0.5, "window.behind", "at least 0.5 body lengths of water behind the tail", w.behind)?;
-        let sway = 0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width();
+        require(
+            w.ahead >= 0.5,
+            "window.ahead",
+            "at least 0.5 body lengths of water ahead of the snout",
+            w.ahead,
+        )?;
+        require(
+            w.behind >= 0.5,
+            "window.behind",
+            "at least 0.5 body lengths of water behind the tail",
+            w.behind,
+        )?;
+        let sway =
+            0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width();
         require(
             w.half_height >= sway + 0.25,
             "window.half_height",
-            &format!("at least {:.3} body lengths (half the tail amplitude, the body's half-width and 0.25 L of water)", sway + 0.25),
+            &format!(
+                "at least {:.3} body lengths (half the tail amplitude, the body's half-width and 0.25 L of water)",
+                sway + 0.25
+            ),
             w.half_height,
         )?;
         let across = 2.0 * self.shape.profile.max_half_width() * w.cells_per_length as f64;
@@ -124,15 +148,32 @@ impl SwimSetup {
         require(
             across >= MIN_CELLS_ACROSS,
             "window.cells_per_length",
-            &format!("at least {needed} cells per body length (the thickest section must span {MIN_CELLS_ACROSS} cells)"),
+            &format!(
+                "at least {needed} cells per body length (the thickest section must span {MIN_CELLS_ACROSS} cells)"
+            ),
             w.cells_per_length as f64,
         )?;
         match self.motion {
             Motion::Free => Ok(()),
-            Motion::Tow { speed } => require(speed > 0.0 && speed.is_finite(), "motion.speed", "a tow speed > 0 in m/s", speed),
+            Motion::Tow { speed } => require(
+                speed > 0.0 && speed.is_finite(),
+                "motion.speed",
+                "a tow speed > 0 in m/s",
+                speed,
+            ),
             Motion::Released { speed, release } => {
-                require(speed > 0.0 && speed.is_finite(), "motion.speed", "a release speed > 0 in m/s", speed)?;
-                require(release >= 0.0 && release.is_finite(), "motion.release", "a release time ≥ 0 in s", release)
+                require(
+                    speed > 0.0 && speed.is_finite(),
+                    "motion.speed",
+                    "a release speed > 0 in m/s",
+                    speed,
+                )?;
+                require(
+                    release >= 0.0 && release.is_finite(),
+                    "motion.release",
+                    "a release time ≥ 0 in s",
+                    release,
+                )
             }
         }
     }
@@ -256,7 +297,10 @@ impl Swimmer {
         let grid = Grid::new([nx, ny], h, [-w.ahead * l, -w.half_height * l])?;
         let bc = Boundaries {
             sides: [
-                [Side::Inflow(Inflow::Uniform { velocity: [0.0; 2] }), Side::Outflow],
+                [
+                    Side::Inflow(Inflow::Uniform { velocity: [0.0; 2] }),
+                    Side::Outflow,
+                ],
                 [Side::Slip, Side::Slip],
             ],
         };
@@ -317,7 +361,11 @@ impl Swimmer {
             let [now, before] = self.velocity;
             for d in 0..2 {
                 let lab = 1.5 * now[d] - 0.5 * before[d];
-                let frame = if d == 0 { lab - self.frame_velocity } else { lab };
+                let frame = if d == 0 {
+                    lab - self.frame_velocity
+                } else {
+                    lab
+                };
                 self.pose.centre[d] += dt * frame;
             }
             self.pose.heading += dt * (1.5 * self.angular[0] - 0.5 * self.angular[1]);
@@ -328,7 +376,10 @@ impl Swimmer {
         self.sim.replace_body(0, Box::new(fish))?;
         let stats = self.sim.step()?;
         let (v, w) = match self.sim.rigid_velocity(0) {
-            Some(r) if self.free => ([r.linear[0] + self.frame_velocity, r.linear[1]], r.angular[2]),
+            Some(r) if self.free => (
+                [r.linear[0] + self.frame_velocity, r.linear[1]],
+                r.angular[2],
+            ),
             _ => ([self.frame_velocity, 0.0], 0.0),
         };
         self.velocity = [v, self.velocity[0]];
@@ -383,14 +434,33 @@ impl Swimmer {
         } else {
             [0.0; 2]
         };
-        let spin_rate = if dt > 0.0 { (self.angular[0] - self.angular[1]) / dt } else { 0.0 };
-        let (ke, power) = body_energetics(&points, pose, self.velocity[0], self.angular[0], acc, spin_rate);
+        let spin_rate = if dt > 0.0 {
+            (self.angular[0] - self.angular[1]) / dt
+        } else {
+            0.0
+        };
+        let (ke, power) = body_energetics(
+            &points,
+            pose,
+            self.velocity[0],
+            self.angular[0],
+            acc,
+            spin_rate,
+        );
         s.body_energy = rho * ke;
         s.body_power = rho * power;
         let prev = &self.last;
         s.energy = prev.energy + 0.5 * dt * (prev.power() + s.power());
-        let step = [s.position[0] - prev.position[0], s.position[1] - prev.position[1]];
-        s.distance = prev.distance + if dt > 0.0 { step[0].hypot(step[1]) } else { 0.0 };
+        let step = [
+            s.position[0] - prev.position[0],
+            s.position[1] - prev.position[1],
+        ];
+        s.distance = prev.distance
+            + if dt > 0.0 {
+                step[0].hypot(step[1])
+            } else {
+                0.0
+            };
         s
     }
 
@@ -431,7 +501,8 @@ impl Swimmer {
     /// Restores a saved run: the state outside the flow and the flow fields (velocity in the
     /// frame, kinematic pressure, time, steps, next step); the fish is rebuilt at its pose.
     pub fn restore(&mut self, state: SwimState, fields: FlowFields) -> Result<(), SwimmerError> {
-        self.sim.shift_frame([state.frame_velocity - self.frame_velocity, 0.0])?;
+        self.sim
+            .shift_frame([state.frame_velocity - self.frame_velocity, 0.0])?;
         if state.free && !self.free {
             self.sim.set_free(0)?;
         }
@@ -444,8 +515,13 @@ impl Swimmer {
         self.last = state.last;
         let fish = Fish::new(&self.setup.shape, self.pose, fields.time);
         self.sim.replace_body(0, Box::new(fish))?;
-        self.sim
-            .restore(fields.velocity, fields.pressure, fields.time, fields.steps, fields.dt)?;
+        self.sim.restore(
+            fields.velocity,
+            fields.pressure,
+            fields.time,
+            fields.steps,
+            fields.dt,
+        )?;
         Ok(())
     }
 }
@@ -482,7 +558,10 @@ fn body_energetics(
         let v = pose.rotate(p.velocity);
         let a_def = pose.rotate(p.acceleration);
         let (pr, pv) = (perp(r), perp(v));
-        let u = [velocity[0] + spin * pr[0] + v[0], velocity[1] + spin * pr[1] + v[1]];
+        let u = [
+            velocity[0] + spin * pr[0] + v[0],
+            velocity[1] + spin * pr[1] + v[1],
+        ];
         let a: [f64; 2] = std::array::from_fn(|d| {
             acceleration[d] + spin_rate * pr[d] - spin * spin * r[d] + 2.0 * spin * pv[d] + a_def[d]
         });

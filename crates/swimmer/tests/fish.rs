@@ -21,6 +21,7 @@ fn invalid_shapes_name_their_field() {
     let u = Undulation::continuous(10.0, 0.1).unwrap();
     let field = |r: Result<FishShape, SwimmerError>| match r {
         Err(SwimmerError::Invalid { field, .. }) => field,
+        Err(e) => format!("another error: {e}"),
         Ok(_) => String::from("accepted"),
     };
     assert_eq!(

@@ -1,0 +1,312 @@
+//! Case files of swimming runs (a `[fish]` table marks one): the fish, its kinematics, the water,
+//! the window that follows it, how it moves and when the run stops. SI units throughout.
+
+use anyhow::{Result, anyhow};
+use serde::Deserialize;
+use sha2::{Digest, Sha256};
+use std::path::Path;
+use swimmer::{
+    Envelope, FishShape, Fluid, Motion, Numerics, Profile, SwimSetup, Undulation, Window,
+};
+
+use crate::case::{field_message, toml_message};
+
+/// A swimming case as written in TOML.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwimCase {
+    /// The body.
+    pub fish: FishSpec,
+    /// Midline kinematics (paper Eq. 1) and the burst envelope.
+    pub kinematics: KinematicsSpec,
+    /// The water (defaults: ρ = 1000 kg/m³, ν = 1.0e-6 m²/s).
+    #[serde(default)]
+    pub fluid: FluidSpec,
+    /// The box that follows the fish and its resolution.
+    pub window: WindowSpec,
+    /// Numerical settings.
+    #[serde(default)]
+    pub numerics: NumericsSpec,
+    /// Free, towed or released at a speed.
+    #[serde(default)]
+    pub motion: MotionSpec,
+    /// Duration, stopping rule and output intervals.
+    pub run: RunSpec,
+}
+
+/// `[fish]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FishSpec {
+    /// Body length L, m.
+    pub length: f64,
+    /// Midline intervals of the outline.
+    #[serde(default = "default_segments")]
+    pub segments: usize,
+}
+
+fn default_segments() -> usize {
+    128
+}
+
+/// `[kinematics]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KinematicsSpec {
+    /// Tail-beat frequency f, Hz.
+    pub frequency: f64,
+    /// Amplitude factor α of Eq. 1.
+    pub alpha: f64,
+    /// Body-wave length λ, body lengths.
+    #[serde(default = "default_wavelength")]
+    pub wavelength: f64,
+    /// Time the undulation starts, s.
+    #[serde(default)]
+    pub start: f64,
+    /// Time it stops (the body then coasts straight), s; absent: never.
+    pub stop: Option<f64>,
+    /// Duration of the switch on and off, s (0: abrupt, as in the paper).
+    #[serde(default)]
+    pub ramp: f64,
+}
+
+fn default_wavelength() -> f64 {
+    swimmer::kinematics::DEFAULT_WAVELENGTH
+}
+
+/// `[fluid]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidSpec {
+    /// Density, kg/m³.
+    pub density: f64,
+    /// Kinematic viscosity, m²/s.
+    pub viscosity: f64,
+}
+
+impl Default for FluidSpec {
+    fn default() -> Self {
+        let w = Fluid::water();
+        Self {
+            density: w.density,
+            viscosity: w.viscosity,
+        }
+    }
+}
+
+/// `[window]`, body lengths.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindowSpec {
+    /// Cells per body length.
+    pub cells_per_length: usize,
+    /// Water ahead of the snout, L.
+    pub ahead: f64,
+    /// Water behind the tail, L.
+    pub behind: f64,
+    /// Half the box height, L.
+    pub half_height: f64,
+}
+
+/// `[numerics]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsSpec {
+    /// Courant number.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// BDIM kernel half-width, cells.
+    #[serde(default = "default_kernel")]
+    pub kernel_width: f64,
+    /// Pressure tolerance on max|∇·u| h / U.
+    #[serde(default = "default_tolerance")]
+    pub pressure_tolerance: f64,
+}
+
+fn default_cfl() -> f64 {
+    0.5
+}
+fn default_kernel() -> f64 {
+    1.0
+}
+fn default_tolerance() -> f64 {
+    1e-4
+}
+
+impl Default for NumericsSpec {
+    fn default() -> Self {
+        Self {
+            cfl: default_cfl(),
+            kernel_width: default_kernel(),
+            pressure_tolerance: default_tolerance(),
+        }
+    }
+}
+
+/// `[motion]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
+pub enum MotionSpec {
+    /// Free swimming from rest.
+    #[default]
+    Free,
+    /// Towed at `speed` (m/s) all along.
+    Tow {
+        /// m/s.
+        speed: f64,
+    },
+    /// Towed at `speed` (m/s) until `release` (s), then free.
+    Released {
+        /// m/s.
+        speed: f64,
+        /// s.
+        release: f64,
+    },
+}
+
+/// `[run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Longest simulated time, s.
+    pub duration: f64,
+    /// Stop earlier once the cycle-averaged speed changes by less than this fraction per cycle
+    /// (e.g. 0.005); absent: run the whole duration.
+    pub terminal_tolerance: Option<f64>,
+    /// Simulated time between checkpoints, s.
+    #[serde(default = "default_checkpoint")]
+    pub checkpoint_interval: f64,
+    /// Simulated time between vorticity pictures (and GIF frames), s.
+    #[serde(default = "default_picture")]
+    pub picture_interval: f64,
+    /// Simulated times of VTK field files, s.
+    #[serde(default)]
+    pub field_times: Vec<f64>,
+    /// Colour limit of the vorticity pictures, 1/s (default 20 f).
+    pub vorticity_limit: Option<f64>,
+}
+
+fn default_checkpoint() -> f64 {
+    0.25
+}
+fn default_picture() -> f64 {
+    0.02
+}
+
+impl SwimCase {
+    /// Whether case text is a swimming case (it has a `[fish]` table).
+    pub fn is_swimming(text: &str) -> bool {
+        text.parse::<toml::Table>()
+            .map(|t| t.contains_key("fish"))
+            .unwrap_or(false)
+    }
+
+    /// Reads and validates a swimming case; errors are one line naming the field.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow!("{}: cannot read the case file: {e}", path.display()))?;
+        Self::parse(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
+    }
+
+    /// Parses and validates case text.
+    pub fn parse(text: &str) -> Result<Self> {
+        let de =
+            toml::Deserializer::parse(text).map_err(|e| anyhow!("{}", toml_message(&e, text)))?;
+        let case: SwimCase = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            anyhow!("{}", field_message(&path, &toml_message(&inner, text)))
+        })?;
+        case.setup()?;
+        case.check_run()?;
+        Ok(case)
+    }
+
+    fn check_run(&self) -> Result<()> {
+        let r = &self.run;
+        let positive = |v: f64, field: &str, what: &str| -> Result<()> {
+            if v > 0.0 && v.is_finite() {
+                Ok(())
+            } else {
+                Err(anyhow!("{field}: {v} is not allowed; expected {what}"))
+            }
+        };
+        positive(r.duration, "run.duration", "a duration > 0 in s")?;
+        positive(
+            r.checkpoint_interval,
+            "run.checkpoint_interval",
+            "an interval > 0 in s",
+        )?;
+        positive(
+            r.picture_interval,
+            "run.picture_interval",
+            "an interval > 0 in s",
+        )?;
+        if let Some(t) = r.terminal_tolerance {
+            positive(t, "run.terminal_tolerance", "a fraction > 0 (e.g. 0.005)")?;
+        }
+        if let Some(v) = r.vorticity_limit {
+            positive(v, "run.vorticity_limit", "a vorticity > 0 in 1/s")?;
+        }
+        Ok(())
+    }
+
+    /// The library set-up; its errors name the case field.
+    pub fn setup(&self) -> Result<SwimSetup> {
+        let k = &self.kinematics;
+        let envelope = if k.start == 0.0 && k.stop.is_none() && k.ramp == 0.0 {
+            Envelope::Always
+        } else {
+            Envelope::Burst {
+                start: k.start,
+                stop: k.stop.unwrap_or(f64::INFINITY),
+                ramp: k.ramp,
+            }
+        };
+        let undulation = Undulation::new(k.frequency, k.alpha, k.wavelength, envelope)?;
+        let shape = FishShape::new(
+            Profile::carangiform(),
+            undulation,
+            self.fish.length,
+            self.fish.segments,
+        )?;
+        let w = &self.window;
+        let n = &self.numerics;
+        let setup = SwimSetup {
+            shape,
+            fluid: Fluid {
+                density: self.fluid.density,
+                viscosity: self.fluid.viscosity,
+            },
+            window: Window {
+                cells_per_length: w.cells_per_length,
+                ahead: w.ahead,
+                behind: w.behind,
+                half_height: w.half_height,
+            },
+            numerics: Numerics {
+                cfl: n.cfl,
+                kernel_width: n.kernel_width,
+                pressure_tolerance: n.pressure_tolerance,
+            },
+            motion: match self.motion {
+                MotionSpec::Free => Motion::Free,
+                MotionSpec::Tow { speed } => Motion::Tow { speed },
+                MotionSpec::Released { speed, release } => Motion::Released { speed, release },
+            },
+        };
+        setup.validate()?;
+        Ok(setup)
+    }
+
+    /// SHA-256 (hex) of everything that determines the flow (not the output intervals), so a
+    /// checkpoint is only resumed by the case that wrote it.
+    pub fn hash(&self) -> String {
+        let physics = format!(
+            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+            self.fish, self.kinematics, self.fluid, self.window, self.numerics, self.motion
+        );
+        let d = Sha256::digest(physics.as_bytes());
+        d.iter().map(|b| format!("{b:02x}")).collect()
+    }
+}

@@ -1,0 +1,501 @@
+//! `burstcoast run` for swimming cases: steps a [`swimmer::Swimmer`], logs every step, saves
+//! checkpoints, and at the end writes the filtered and dimensionless series, a JSON summary, the
+//! Fig. 4 plots, vorticity pictures and an animated GIF.
+//!
+//! Output directory:
+//! `samples.csv` (every step, raw and filtered, SI and dimensionless), `summary.json`,
+//! `plots/fig4*.png|svg`, `vorticity/t-*.png` (Fig. 3 analogue), `vorticity.gif`,
+//! `fields/*.vti` at the case's field times, `checkpoints/step-*.ckpt` (flow fields, then the
+//! run's state packed into one more array), `frames/` (the GIF's frames until it is written).
+
+use anyhow::{Context, Result, anyhow, bail};
+use std::path::{Path, PathBuf};
+
+use crate::checkpoint::{Checkpoint, hash_bytes};
+use crate::output::write_atomic;
+use crate::progress::Progress;
+use crate::run_cmd::RunArgs;
+use crate::swim_case::SwimCase;
+use crate::swim_series::{Series, write_plots};
+use crate::vorticity_image::{Frame, GifRecorder, write_png};
+use swimmer::swim::{FlowFields, SwimState};
+use swimmer::{Pose, Sample, Swimmer};
+
+/// Pixels per cell of the vorticity pictures.
+const PICTURE_SCALE: u32 = 2;
+/// Every how many GIF frames a PNG snapshot is also written.
+const PNG_EVERY: u64 = 10;
+
+/// Runs a swimming case.
+pub fn run(args: &RunArgs) -> Result<()> {
+    let case = SwimCase::load(&args.case)?;
+    let setup = case
+        .setup()
+        .map_err(|e| anyhow!("{}: {e}", args.case.display()))?;
+    let mut swimmer = Swimmer::new(setup).map_err(|e| anyhow!("{}: {e}", args.case.display()))?;
+    let root = args.out.clone();
+    let dirs = Dirs { root };
+    if dirs.root.exists() && !dirs.root.is_dir() {
+        bail!(
+            "--out {}: exists and is not a directory",
+            dirs.root.display()
+        );
+    }
+    if dirs.holds_run() && !args.resume {
+        bail!(
+            "--out {}: already holds a run; pass --resume to continue it, or choose another directory",
+            dirs.root.display()
+        );
+    }
+    let hash = case.hash();
+    let mut samples = vec![swimmer.last()];
+    if args.resume
+        && let Some((path, ckpt)) = latest(&dirs, &hash)?
+    {
+        let step = ckpt.step;
+        let (state, fields) = unpack(ckpt).with_context(|| format!("{}", path.display()))?;
+        swimmer
+            .restore(state, fields)
+            .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(dirs.samples_raw())
+            .with_context(|| format!("{}: cannot read", dirs.samples_raw().display()))?;
+        samples = read_samples(&text, step)?;
+        if samples.len() as u64 != step + 1 {
+            bail!(
+                "{}: holds {} steps, the checkpoint {step}; cannot resume",
+                dirs.samples_raw().display(),
+                samples.len().saturating_sub(1)
+            );
+        }
+    }
+    for d in [
+        dirs.checkpoints(),
+        dirs.frames(),
+        dirs.pictures(),
+        dirs.fields(),
+        dirs.plots(),
+    ] {
+        std::fs::create_dir_all(&d).with_context(|| format!("cannot create {}", d.display()))?;
+    }
+    let f = case.kinematics.frequency;
+    let limit = case.run.vorticity_limit.unwrap_or(20.0 * f);
+    let progress = Progress::new(swimmer.last().time, case.run.duration);
+    let mut next_checkpoint = due(swimmer.last().time, case.run.checkpoint_interval) + 1;
+    let mut next_picture = if samples.len() > 1 {
+        due(swimmer.last().time, case.run.picture_interval) + 1
+    } else {
+        0
+    };
+    let mut next_field = case
+        .run
+        .field_times
+        .iter()
+        .filter(|&&t| t <= swimmer.last().time && samples.len() > 1)
+        .count();
+    let mut steps_here = 0u64;
+    loop {
+        let now = swimmer.last().time;
+        if next_picture as f64 * case.run.picture_interval <= now + 1e-12 {
+            let frame = frame(&swimmer);
+            save_frame(&dirs.frame(next_picture), &frame)?;
+            if next_picture % PNG_EVERY == 0 {
+                let png = dirs.pictures().join(format!("t-{:08.4}.png", frame.time));
+                write_png(&png, &frame, limit, PICTURE_SCALE, true)?;
+            }
+            next_picture += 1;
+        }
+        if let Some(&tf) = case.run.field_times.get(next_field)
+            && tf <= now + 1e-12
+        {
+            let bytes = crate::run_cmd::snapshot(swimmer.simulation());
+            write_atomic(&dirs.fields().join(format!("t-{tf:08.4}.vti")), &bytes)?;
+            next_field += 1;
+        }
+        if now >= case.run.duration - 1e-12 || terminal(&samples, &case) {
+            break;
+        }
+        let s = swimmer
+            .step()
+            .map_err(|e| anyhow!("{}: {e}", args.case.display()))?;
+        samples.push(s);
+        steps_here += 1;
+        progress.update(samples.len() as u64 - 1, s.time, s.time - now);
+        if s.time >= next_checkpoint as f64 * case.run.checkpoint_interval - 1e-12 {
+            checkpoint(&dirs, &hash, &swimmer, &samples)?;
+            next_checkpoint = due(s.time, case.run.checkpoint_interval) + 1;
+        }
+        if args.stop_after.is_some_and(|n| steps_here >= n) {
+            progress.finish();
+            return Ok(());
+        }
+    }
+    progress.finish();
+    checkpoint(&dirs, &hash, &swimmer, &samples)?;
+    let series = Series::new(&samples, &swimmer, &case)?;
+    write_atomic(&dirs.root.join("samples.csv"), series.csv().as_bytes())?;
+    let summary = series.summary(&case, &args.case);
+    write_atomic(
+        &dirs.root.join("summary.json"),
+        (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
+    )?;
+    write_plots(&series, &dirs.plots())?;
+    write_gif(&dirs, next_picture, limit)?;
+    println!("{}", serde_json::to_string(&summary)?);
+    Ok(())
+}
+
+/// Whether the cycle-averaged speed has settled (the case's terminal rule).
+fn terminal(samples: &[Sample], case: &SwimCase) -> bool {
+    let Some(tol) = case.run.terminal_tolerance else {
+        return false;
+    };
+    let period = 1.0 / case.kinematics.frequency;
+    let means = crate::swim_series::cycle_means(samples, period, |s| s.speed);
+    match means.as_slice() {
+        [.., a, b] => *b > 0.0 && ((b - a) / b).abs() < tol,
+        _ => false,
+    }
+}
+
+/// Interval index of time `t`.
+fn due(t: f64, interval: f64) -> u64 {
+    (t / interval + 1e-9).floor().max(0.0) as u64
+}
+
+/// The vorticity picture of the current flow.
+fn frame(swimmer: &Swimmer) -> Frame {
+    let sim = swimmer.simulation();
+    let g = sim.grid();
+    let x0 = g.origin[0] + swimmer.frame_position();
+    Frame {
+        nx: g.n[0],
+        ny: g.n[1],
+        vorticity: flow::sample::cell_vorticity(sim)
+            .iter()
+            .map(|w| w[2])
+            .collect(),
+        mask: flow::sample::body_mask(sim),
+        extent: [x0, x0 + g.length(0), g.origin[1], g.origin[1] + g.length(1)],
+        time: sim.time(),
+    }
+}
+
+/// A frame as little-endian bytes: nx, ny (u64), time and extent (f64), vorticity (f32), mask (u8).
+fn save_frame(path: &Path, f: &Frame) -> Result<()> {
+    let mut b = Vec::with_capacity(48 + 5 * f.vorticity.len());
+    b.extend_from_slice(&(f.nx as u64).to_le_bytes());
+    b.extend_from_slice(&(f.ny as u64).to_le_bytes());
+    for v in std::iter::once(f.time).chain(f.extent) {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
+    for v in &f.vorticity {
+        b.extend_from_slice(&(*v as f32).to_le_bytes());
+    }
+    b.extend(
+        f.mask
+            .iter()
+            .map(|m| (m.clamp(0.0, 1.0) * 255.0).round() as u8),
+    );
+    write_atomic(path, &b)
+}
+
+fn load_frame(path: &Path) -> Result<Frame> {
+    let b = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let u64_at =
+        |i: usize| -> Option<u64> { Some(u64::from_le_bytes(b.get(i..i + 8)?.try_into().ok()?)) };
+    let bad = || anyhow!("{}: not a whole frame", path.display());
+    let nx = u64_at(0).ok_or_else(bad)? as usize;
+    let ny = u64_at(8).ok_or_else(bad)? as usize;
+    let n = nx.checked_mul(ny).ok_or_else(bad)?;
+    if b.len() != 56 + 5 * n {
+        return Err(bad());
+    }
+    let f64_at = |i: usize| f64::from_bits(u64_at(i).unwrap_or(0));
+    let vorticity = (0..n)
+        .map(|k| {
+            let i = 56 + 4 * k;
+            f32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]) as f64
+        })
+        .collect();
+    let mask = b[56 + 4 * n..].iter().map(|&m| m as f64 / 255.0).collect();
+    Ok(Frame {
+        nx,
+        ny,
+        vorticity,
+        mask,
+        extent: [f64_at(24), f64_at(32), f64_at(40), f64_at(48)],
+        time: f64_at(16),
+    })
+}
+
+/// Assembles the GIF from the saved frames, then removes them.
+fn write_gif(dirs: &Dirs, frames: u64, limit: f64) -> Result<()> {
+    if frames == 0 {
+        return Ok(());
+    }
+    let first = load_frame(&dirs.frame(0))?;
+    let mut gif = GifRecorder::new(&dirs.root.join("vorticity.gif"), first.nx, first.ny, 1, 40)?;
+    for k in 0..frames {
+        gif.push(&load_frame(&dirs.frame(k))?, limit)?;
+    }
+    gif.finish()?;
+    std::fs::remove_dir_all(dirs.frames())
+        .with_context(|| format!("cannot remove {}", dirs.frames().display()))
+}
+
+/// Saves the flow fields and the run state (checkpoint), and the raw samples so far.
+fn checkpoint(dirs: &Dirs, hash: &str, swimmer: &Swimmer, samples: &[Sample]) -> Result<()> {
+    write_atomic(&dirs.samples_raw(), raw_samples(samples).as_bytes())?;
+    let sim = swimmer.simulation();
+    let len = sim.grid().len();
+    let mut fields: Vec<Vec<f64>> = sim.velocity().to_vec();
+    fields.push(sim.pressure().to_vec());
+    let mut state = pack(&swimmer.state());
+    if state.len() > len {
+        bail!("the grid is too small to hold the run state in a checkpoint");
+    }
+    state.resize(len, 0.0);
+    fields.push(state);
+    let step = sim.steps();
+    let ckpt = Checkpoint {
+        dimension: 2,
+        case_hash: hash_bytes(hash),
+        step,
+        time: sim.time(),
+        dt: sim.next_step(),
+        fields,
+    };
+    write_atomic(
+        &dirs.checkpoints().join(format!("step-{step:08}.ckpt")),
+        &ckpt.encode(),
+    )
+}
+
+/// The newest intact checkpoint of this case.
+fn latest(dirs: &Dirs, hash: &str) -> Result<Option<(PathBuf, Checkpoint)>> {
+    let Ok(entries) = std::fs::read_dir(dirs.checkpoints()) else {
+        return Ok(None);
+    };
+    let mut found: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "ckpt"))
+        .collect();
+    found.sort();
+    for path in found.into_iter().rev() {
+        let bytes =
+            std::fs::read(&path).with_context(|| format!("{}: cannot read", path.display()))?;
+        match Checkpoint::decode(&bytes) {
+            Ok(c) if c.case_hash == hash_bytes(hash) => return Ok(Some((path, c))),
+            Ok(_) => bail!(
+                "{}: was written for a different case; refusing to resume",
+                path.display()
+            ),
+            Err(e) => eprintln!("skipping {}: {e}", path.display()),
+        }
+    }
+    Ok(None)
+}
+
+/// Number of values of a packed [`SwimState`] before its sample.
+const STATE_HEAD: usize = 13;
+
+fn pack(s: &SwimState) -> Vec<f64> {
+    let mut v = vec![
+        s.pose.centre[0],
+        s.pose.centre[1],
+        s.pose.heading,
+        s.frame_position,
+        s.frame_velocity,
+        s.velocity[0][0],
+        s.velocity[0][1],
+        s.velocity[1][0],
+        s.velocity[1][1],
+        s.angular[0],
+        s.angular[1],
+        if s.free { 1.0 } else { 0.0 },
+        0.0,
+    ];
+    v.extend(sample_values(&s.last));
+    v
+}
+
+fn unpack(ckpt: Checkpoint) -> Result<(SwimState, FlowFields)> {
+    let mut fields = ckpt.fields;
+    if fields.len() != 4 {
+        bail!("holds {} arrays, a swimming checkpoint has 4", fields.len());
+    }
+    let state = fields.pop().unwrap_or_default();
+    let pressure = fields.pop().unwrap_or_default();
+    let v = fields.pop().unwrap_or_default();
+    let u = fields.pop().unwrap_or_default();
+    let last = sample_from(state.get(STATE_HEAD..).unwrap_or(&[]))
+        .ok_or_else(|| anyhow!("its run state is truncated"))?;
+    let s = &state;
+    let st = SwimState {
+        pose: Pose {
+            centre: [s[0], s[1]],
+            heading: s[2],
+        },
+        frame_position: s[3],
+        frame_velocity: s[4],
+        velocity: [[s[5], s[6]], [s[7], s[8]]],
+        angular: [s[9], s[10]],
+        free: s[11] != 0.0,
+        last,
+    };
+    Ok((
+        st,
+        FlowFields {
+            velocity: [u, v],
+            pressure,
+            time: ckpt.time,
+            steps: ckpt.step,
+            dt: ckpt.dt,
+        },
+    ))
+}
+
+/// The raw sample columns, in order (SI).
+pub const RAW_COLUMNS: [&str; 24] = [
+    "time_s",
+    "x_m",
+    "y_m",
+    "heading_rad",
+    "speed_m_s",
+    "velocity_x_m_s",
+    "velocity_y_m_s",
+    "angular_velocity_rad_s",
+    "pressure_thrust_N_m",
+    "pressure_drag_N_m",
+    "shear_thrust_N_m",
+    "shear_drag_N_m",
+    "force_x_N_m",
+    "force_y_N_m",
+    "hydro_power_W_m",
+    "body_power_W_m",
+    "body_energy_J_m",
+    "energy_J_m",
+    "distance_m",
+    "wetted_perimeter_m",
+    "cycles_stage1",
+    "cycles_stage2",
+    "thrust_N_m",
+    "drag_N_m",
+];
+
+fn sample_values(s: &Sample) -> Vec<f64> {
+    vec![
+        s.time,
+        s.position[0],
+        s.position[1],
+        s.heading,
+        s.speed,
+        s.velocity[0],
+        s.velocity[1],
+        s.angular_velocity,
+        s.pressure_thrust,
+        s.pressure_drag,
+        s.shear_thrust,
+        s.shear_drag,
+        s.force[0],
+        s.force[1],
+        s.hydro_power,
+        s.body_power,
+        s.body_energy,
+        s.energy,
+        s.distance,
+        s.wetted_perimeter,
+        s.cycles[0] as f64,
+        s.cycles[1] as f64,
+        s.thrust(),
+        s.drag(),
+    ]
+}
+
+fn sample_from(v: &[f64]) -> Option<Sample> {
+    if v.len() < 22 {
+        return None;
+    }
+    Some(Sample {
+        time: v[0],
+        position: [v[1], v[2]],
+        heading: v[3],
+        speed: v[4],
+        velocity: [v[5], v[6]],
+        angular_velocity: v[7],
+        pressure_thrust: v[8],
+        pressure_drag: v[9],
+        shear_thrust: v[10],
+        shear_drag: v[11],
+        force: [v[12], v[13]],
+        hydro_power: v[14],
+        body_power: v[15],
+        body_energy: v[16],
+        energy: v[17],
+        distance: v[18],
+        wetted_perimeter: v[19],
+        cycles: [v[20] as usize, v[21] as usize],
+    })
+}
+
+/// Raw samples as CSV with exact (round-trip) numbers, for resuming.
+fn raw_samples(samples: &[Sample]) -> String {
+    let mut out = RAW_COLUMNS.join(",") + "\n";
+    for s in samples {
+        let row: Vec<String> = sample_values(s).iter().map(|v| format!("{v:?}")).collect();
+        out += &row.join(",");
+        out.push('\n');
+    }
+    out
+}
+
+/// The first `step + 1` raw samples of a file written by [`raw_samples`].
+fn read_samples(text: &str, step: u64) -> Result<Vec<Sample>> {
+    let mut out = Vec::new();
+    for (k, line) in text.lines().skip(1).enumerate() {
+        if out.len() as u64 > step {
+            break;
+        }
+        let v: Vec<f64> = line
+            .split(',')
+            .map(str::parse)
+            .collect::<Result<_, _>>()
+            .map_err(|e| anyhow!("samples line {}: {e}", k + 2))?;
+        out.push(
+            sample_from(&v).ok_or_else(|| anyhow!("samples line {}: too few columns", k + 2))?,
+        );
+    }
+    Ok(out)
+}
+
+/// File names inside the output directory.
+struct Dirs {
+    root: PathBuf,
+}
+
+impl Dirs {
+    fn checkpoints(&self) -> PathBuf {
+        self.root.join("checkpoints")
+    }
+    fn frames(&self) -> PathBuf {
+        self.root.join("frames")
+    }
+    fn frame(&self, k: u64) -> PathBuf {
+        self.frames().join(format!("frame-{k:06}.bin"))
+    }
+    fn pictures(&self) -> PathBuf {
+        self.root.join("vorticity")
+    }
+    fn fields(&self) -> PathBuf {
+        self.root.join("fields")
+    }
+    fn plots(&self) -> PathBuf {
+        self.root.join("plots")
+    }
+    fn samples_raw(&self) -> PathBuf {
+        self.checkpoints().join("samples-raw.csv")
+    }
+    fn holds_run(&self) -> bool {
+        self.checkpoints().exists() || self.root.join("summary.json").exists()
+    }
+}

@@ -1,0 +1,402 @@
+//! The swimming run's time series after the run: raw, low-pass filtered (zero phase, cutoff f) and
+//! in the paper's dimensionless forms; its summary and the Fig. 4 analogue plots.
+//!
+//! Definitions (2D: forces per unit depth, so the paper's L² becomes L and areas become lengths):
+//! U* = U/U_ref, P* = P/(ρ U_ref³ L), T* = T/(ρ U_ref² L), D* = D/(ρ U_ref² L), with U_ref the
+//! filtered speed when the undulation stops (or at the end of the run); C_D = 2D/(ρ U² S_wet) with
+//! S_wet the wetted perimeter; Re = U L/ν; Re_wave = f L²/ν; Sw = f A L/ν (A the measured
+//! peak-to-peak tail amplitude); η = T U / P; accumulated cost of transport Ω* = E/(m g S) with
+//! E = ∫ P dt (net), m the body mass per unit depth, S the distance travelled.
+
+use anyhow::{Result, anyhow};
+use serde_json::json;
+use std::path::Path;
+
+use crate::plot::{Figure, PALETTE, Series as Line, Style, write_png};
+use crate::swim_case::SwimCase;
+use swimmer::filter::lowpass_uniform;
+use swimmer::{Sample, Swimmer};
+
+/// Standard gravity for the cost of transport, m/s².
+const GRAVITY: f64 = 9.81;
+
+/// Mean of `value` over each whole period `[k T, (k+1) T)` covered by the samples (time-weighted).
+pub fn cycle_means(samples: &[Sample], period: f64, value: impl Fn(&Sample) -> f64) -> Vec<f64> {
+    let mut out = Vec::new();
+    let (mut sum, mut span, mut k) = (0.0, 0.0, 0usize);
+    for w in samples.windows(2) {
+        let dt = w[1].time - w[0].time;
+        let c = ((w[1].time - 1e-12) / period).floor() as usize;
+        if c > k {
+            if span > 0.0 {
+                out.push(sum / span);
+            }
+            (sum, span, k) = (0.0, 0.0, c);
+        }
+        sum += 0.5 * dt * (value(&w[0]) + value(&w[1]));
+        span += dt;
+    }
+    out
+}
+
+/// The processed series.
+pub struct Series {
+    samples: Vec<Sample>,
+    speed_f: Vec<f64>,
+    thrust_f: Vec<f64>,
+    drag_f: Vec<f64>,
+    power_f: Vec<f64>,
+    u_ref: f64,
+    length: f64,
+    density: f64,
+    viscosity: f64,
+    frequency: f64,
+    amplitude: f64,
+    mass: f64,
+}
+
+impl Series {
+    /// Filters and scales the samples of a finished run.
+    pub fn new(samples: &[Sample], swimmer: &Swimmer, case: &SwimCase) -> Result<Self> {
+        let setup = swimmer.setup();
+        let f = case.kinematics.frequency;
+        let t: Vec<f64> = samples.iter().map(|s| s.time).collect();
+        let lp = |g: fn(&Sample) -> f64| -> Result<Vec<f64>> {
+            let x: Vec<f64> = samples.iter().map(g).collect();
+            lowpass_uniform(&t, &x, f).map_err(|e| anyhow!("low-pass filter of the run: {e}"))
+        };
+        let speed_f = lp(|s| s.speed)?;
+        let stop = case.kinematics.stop.unwrap_or(f64::INFINITY);
+        let k_ref = t.iter().rposition(|&x| x <= stop).unwrap_or(t.len() - 1);
+        let u_ref = speed_f[k_ref].abs().max(f64::MIN_POSITIVE);
+        Ok(Self {
+            thrust_f: lp(Sample::thrust)?,
+            drag_f: lp(Sample::drag)?,
+            power_f: lp(Sample::power)?,
+            speed_f,
+            u_ref,
+            samples: samples.to_vec(),
+            length: setup.shape.length,
+            density: setup.fluid.density,
+            viscosity: setup.fluid.viscosity,
+            frequency: f,
+            amplitude: setup.shape.undulation.tail_amplitude(),
+            mass: swimmer.mass(),
+        })
+    }
+
+    fn cot(&self, s: &Sample) -> f64 {
+        if s.distance > 0.0 {
+            s.energy / (self.mass * GRAVITY * s.distance)
+        } else {
+            f64::NAN
+        }
+    }
+
+    fn drag_coefficient(&self, drag: f64, speed: f64, perimeter: f64) -> f64 {
+        2.0 * drag / (self.density * speed * speed * perimeter)
+    }
+
+    /// Every step as CSV: raw SI columns, filtered columns and dimensionless ones.
+    pub fn csv(&self) -> String {
+        let head = [
+            "time_s",
+            "cycles",
+            "x_m",
+            "y_m",
+            "heading_rad",
+            "speed_m_s",
+            "velocity_y_m_s",
+            "angular_velocity_rad_s",
+            "pressure_thrust_N_m",
+            "pressure_drag_N_m",
+            "shear_thrust_N_m",
+            "shear_drag_N_m",
+            "thrust_N_m",
+            "drag_N_m",
+            "force_x_N_m",
+            "force_y_N_m",
+            "hydro_power_W_m",
+            "body_power_W_m",
+            "power_W_m",
+            "energy_J_m",
+            "distance_m",
+            "cost_of_transport",
+            "efficiency",
+            "drag_coefficient",
+            "reynolds",
+            "speed_filtered_m_s",
+            "thrust_filtered_N_m",
+            "drag_filtered_N_m",
+            "power_filtered_W_m",
+            "U_star",
+            "P_star",
+            "T_star",
+            "D_star",
+            "efficiency_filtered",
+            "drag_coefficient_filtered",
+            "pressure_cycles_1",
+            "pressure_cycles_2",
+        ];
+        let mut out = format!(
+            "# burstcoast swimming run; SI per unit depth (2D); U_ref = {} m/s, L = {} m, rho = {} kg/m3, nu = {} m2/s, f = {} Hz, A = {} L\n",
+            self.u_ref, self.length, self.density, self.viscosity, self.frequency, self.amplitude
+        );
+        out += &head.join(",");
+        out.push('\n');
+        let (rho, l, u) = (self.density, self.length, self.u_ref);
+        for (k, s) in self.samples.iter().enumerate() {
+            let (uf, tf, df, pf) = (
+                self.speed_f[k],
+                self.thrust_f[k],
+                self.drag_f[k],
+                self.power_f[k],
+            );
+            let row = [
+                s.time,
+                s.time * self.frequency,
+                s.position[0],
+                s.position[1],
+                s.heading,
+                s.speed,
+                s.velocity[1],
+                s.angular_velocity,
+                s.pressure_thrust,
+                s.pressure_drag,
+                s.shear_thrust,
+                s.shear_drag,
+                s.thrust(),
+                s.drag(),
+                s.force[0],
+                s.force[1],
+                s.hydro_power,
+                s.body_power,
+                s.power(),
+                s.energy,
+                s.distance,
+                self.cot(s),
+                s.thrust() * s.speed / s.power(),
+                self.drag_coefficient(s.drag(), s.speed, s.wetted_perimeter),
+                s.speed * l / self.viscosity,
+                uf,
+                tf,
+                df,
+                pf,
+                uf / u,
+                pf / (rho * u * u * u * l),
+                tf / (rho * u * u * l),
+                df / (rho * u * u * l),
+                tf * uf / pf,
+                self.drag_coefficient(df, uf, s.wetted_perimeter),
+                s.cycles[0] as f64,
+                s.cycles[1] as f64,
+            ];
+            let cells: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
+            out += &cells.join(",");
+            out.push('\n');
+        }
+        out
+    }
+
+    /// The JSON summary: terminal values, scales and provenance.
+    pub fn summary(&self, case: &SwimCase, path: &Path) -> serde_json::Value {
+        let last = self.samples.last().copied().unwrap_or_default();
+        let k = self.samples.len() - 1;
+        let period = 1.0 / self.frequency;
+        let means = cycle_means(&self.samples, period, |s| s.speed);
+        let power = cycle_means(&self.samples, period, Sample::power);
+        let thrust = cycle_means(&self.samples, period, Sample::thrust);
+        json!({
+            "case": path.display().to_string(),
+            "version": env!("CARGO_PKG_VERSION"),
+            "units": "SI, per unit depth (2D)",
+            "steps": k,
+            "time_s": last.time,
+            "reference_speed_m_s": self.u_ref,
+            "reference_speed_L_s": self.u_ref / self.length,
+            "final_speed_filtered_m_s": self.speed_f[k],
+            "last_cycle_mean_speed_m_s": means.last(),
+            "last_cycle_mean_power_W_m": power.last(),
+            "last_cycle_mean_thrust_N_m": thrust.last(),
+            "distance_m": last.distance,
+            "energy_J_m": last.energy,
+            "cost_of_transport": self.cot(&last),
+            "tail_amplitude_L": self.amplitude,
+            "mass_kg_m": self.mass,
+            "reynolds_wave": self.frequency * self.length * self.length / self.viscosity,
+            "swimming_number": self.frequency * self.amplitude * self.length * self.length / self.viscosity,
+            "cells_per_length": case.window.cells_per_length,
+            "frequency_Hz": self.frequency,
+            "alpha": case.kinematics.alpha,
+        })
+    }
+}
+
+/// The Fig. 4 analogue panels as PNG and SVG.
+pub fn write_plots(series: &Series, dir: &Path) -> Result<()> {
+    let s = series;
+    let cycles: Vec<f64> = s.samples.iter().map(|x| x.time * s.frequency).collect();
+    let (rho, l, u) = (s.density, s.length, s.u_ref);
+    let line = |label: &str, ys: Vec<f64>, c: usize, xs: &[f64]| Line {
+        label: label.to_string(),
+        points: xs
+            .iter()
+            .copied()
+            .zip(ys)
+            .filter(|p| p.1.is_finite())
+            .collect(),
+        style: Style::Line,
+        color: PALETTE[c],
+    };
+    let ustar: Vec<f64> = s.speed_f.iter().map(|v| v / u).collect();
+    let panels = [
+        (
+            "fig4b_speed",
+            "U* versus tail-beat cycles",
+            "tail-beat cycles t f",
+            "U* = U / U_ref",
+            vec![
+                line(
+                    "raw",
+                    s.samples.iter().map(|x| x.speed / u).collect(),
+                    3,
+                    &cycles,
+                ),
+                line("filtered", ustar.clone(), 0, &cycles),
+            ],
+        ),
+        (
+            "fig4c_cot",
+            "accumulated cost of transport",
+            "tail-beat cycles t f",
+            "Ω* = E / (m g S)",
+            vec![line(
+                "Ω*",
+                s.samples.iter().map(|x| s.cot(x)).collect(),
+                0,
+                &cycles,
+            )],
+        ),
+        (
+            "fig4d_power",
+            "P* and η versus tail-beat cycles",
+            "tail-beat cycles t f",
+            "P* = P / (ρ U_ref³ L);  η",
+            vec![
+                line(
+                    "P* filtered",
+                    s.power_f
+                        .iter()
+                        .map(|p| p / (rho * u * u * u * l))
+                        .collect(),
+                    0,
+                    &cycles,
+                ),
+                line(
+                    "η filtered",
+                    (0..cycles.len())
+                        .map(|k| s.thrust_f[k] * s.speed_f[k] / s.power_f[k])
+                        .collect(),
+                    1,
+                    &cycles,
+                ),
+            ],
+        ),
+        (
+            "fig4f_thrust",
+            "T* versus tail-beat cycles",
+            "tail-beat cycles t f",
+            "T* = T / (ρ U_ref² L)",
+            vec![
+                line(
+                    "pressure + shear, raw",
+                    s.samples
+                        .iter()
+                        .map(|x| x.thrust() / (rho * u * u * l))
+                        .collect(),
+                    3,
+                    &cycles,
+                ),
+                line(
+                    "filtered",
+                    s.thrust_f.iter().map(|v| v / (rho * u * u * l)).collect(),
+                    0,
+                    &cycles,
+                ),
+            ],
+        ),
+        (
+            "fig4h_drag",
+            "D* versus tail-beat cycles",
+            "tail-beat cycles t f",
+            "D* = D / (ρ U_ref² L)",
+            vec![
+                line(
+                    "pressure + shear, raw",
+                    s.samples
+                        .iter()
+                        .map(|x| x.drag() / (rho * u * u * l))
+                        .collect(),
+                    3,
+                    &cycles,
+                ),
+                line(
+                    "filtered",
+                    s.drag_f.iter().map(|v| v / (rho * u * u * l)).collect(),
+                    1,
+                    &cycles,
+                ),
+            ],
+        ),
+        (
+            "fig4g_thrust_drag_speed",
+            "T* and D* versus U*",
+            "U*",
+            "T*, D*",
+            vec![
+                line(
+                    "T* filtered",
+                    s.thrust_f.iter().map(|v| v / (rho * u * u * l)).collect(),
+                    0,
+                    &ustar,
+                ),
+                line(
+                    "D* filtered",
+                    s.drag_f.iter().map(|v| v / (rho * u * u * l)).collect(),
+                    1,
+                    &ustar,
+                ),
+            ],
+        ),
+        (
+            "fig4i_drag_coefficient",
+            "drag coefficient versus U*",
+            "U*",
+            "C_D = 2D / (ρ U² S_wet)",
+            vec![line(
+                "C_D filtered",
+                (0..cycles.len())
+                    .map(|k| {
+                        s.drag_coefficient(s.drag_f[k], s.speed_f[k], s.samples[k].wetted_perimeter)
+                    })
+                    .collect(),
+                0,
+                &ustar,
+            )],
+        ),
+    ];
+    for (name, title, x, y, series) in panels {
+        let fig = Figure {
+            title: title.to_string(),
+            x_label: x.to_string(),
+            y_label: y.to_string(),
+            series,
+        };
+        write_png(&fig, &dir.join(format!("{name}.png")))?;
+        crate::output::write_atomic(
+            &dir.join(format!("{name}.svg")),
+            crate::plot::svg(&fig)?.as_bytes(),
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,126 @@
+//! `burstcoast run` on swimming cases: the outputs a bout writes, resuming a killed run, and bad
+//! input refused before anything is written.
+
+mod common;
+
+use common::{run_err, run_ok, scratch, write_case};
+
+/// A tiny bout: 52 cells per body length (the fewest the body thickness allows), a short box,
+/// one tail-beat cycle at 10 Hz, a ramped stop, then a short coast.
+const BOUT: &str = r#"
+[fish]
+length = 0.02
+segments = 64
+[kinematics]
+frequency = 10.0
+alpha = 0.11
+stop = 0.1
+ramp = 0.02
+[window]
+cells_per_length = 52
+ahead = 0.5
+behind = 1.0
+half_height = 0.75
+[run]
+duration = 0.16
+checkpoint_interval = 0.04
+picture_interval = 0.01
+field_times = [0.05]
+"#;
+
+#[test]
+fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
+    let dir = scratch("swim-bout");
+    let case = write_case(&dir, BOUT);
+    let out = dir.join("out");
+    run_ok(&case, &out, &[]);
+    let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+    let header = csv.lines().nth(1).unwrap();
+    for col in [
+        "speed_m_s",
+        "thrust_N_m",
+        "drag_N_m",
+        "hydro_power_W_m",
+        "body_power_W_m",
+        "cost_of_transport",
+        "U_star",
+        "P_star",
+        "speed_filtered_m_s",
+    ] {
+        assert!(header.split(',').any(|c| c == col), "missing column {col}");
+    }
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert!(rows.len() > 50);
+    let speed = header.split(',').position(|c| c == "speed_m_s").unwrap();
+    assert!(
+        rows.iter().any(|r| r[speed] > 0.0),
+        "the fish must move forward during the burst"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["tail_amplitude_L"].as_f64().unwrap() > 0.2);
+    for f in [
+        "vorticity.gif",
+        "plots/fig4b_speed.png",
+        "plots/fig4i_drag_coefficient.svg",
+        "fields/t-000.0500.vti",
+        "vorticity/t-000.0000.png",
+    ] {
+        assert!(out.join(f).is_file(), "missing {f}");
+    }
+    assert!(
+        !out.join("frames").exists(),
+        "GIF frames are removed once the GIF is written"
+    );
+    let gif = std::fs::read(out.join("vorticity.gif")).unwrap();
+    assert_eq!(&gif[..3], b"GIF");
+}
+
+#[test]
+fn a_killed_swimming_run_resumes_to_the_same_series() {
+    let dir = scratch("swim-resume");
+    let case = write_case(&dir, BOUT);
+    let whole = dir.join("whole");
+    run_ok(&case, &whole, &[]);
+    let broken = dir.join("broken");
+    run_ok(&case, &broken, &["--stop-after", "40"]);
+    run_ok(&case, &broken, &["--resume", "--stop-after", "30"]);
+    run_ok(&case, &broken, &["--resume"]);
+    let a = std::fs::read_to_string(whole.join("samples.csv")).unwrap();
+    let b = std::fs::read_to_string(broken.join("samples.csv")).unwrap();
+    assert_eq!(a, b, "a resumed run must give the unbroken run's series");
+}
+
+#[test]
+fn bad_swimming_input_names_the_field_and_writes_nothing() {
+    let dir = scratch("swim-errors");
+    for (from, to, field) in [
+        ("alpha = 0.11", "alpha = -0.1", "kinematics.alpha"),
+        (
+            "frequency = 10.0",
+            "frequency = 0.0",
+            "kinematics.frequency",
+        ),
+        (
+            "cells_per_length = 52",
+            "cells_per_length = 20",
+            "window.cells_per_length",
+        ),
+        (
+            "half_height = 0.75",
+            "half_height = 0.2",
+            "window.half_height",
+        ),
+        ("duration = 0.16", "duration = 0.16\nspeed = 3", "run.speed"),
+    ] {
+        let case = write_case(&dir, &BOUT.replace(from, to));
+        let out = dir.join("out");
+        let msg = run_err(&case, &out, &[]);
+        assert!(msg.contains(field), "{to}: {msg}");
+        assert!(!out.exists(), "{to}: nothing may be written");
+    }
+}
