@@ -16,6 +16,7 @@ pub fn scratch(name: &str) -> PathBuf {
 
 /// A small 2D channel with one cylinder: 32 × 16 cells of 1 cm, inflow 0.1 m/s, 2 s simulated
 /// (about 60 steps), snapshots every 0.5 s and checkpoints every 10 steps.
+#[allow(dead_code)] // The swimming tests bring their own case.
 pub const CHANNEL: &str = r#"
 dimension = 2
 end_time = 2.0
