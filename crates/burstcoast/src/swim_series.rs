@@ -3,7 +3,7 @@
 //!
 //! Definitions (2D: forces per unit depth, so the paper's L² becomes L and areas become lengths):
 //! U* = U/U_ref, P* = P/(ρ U_ref³ L), T* = T/(ρ U_ref² L), D* = D/(ρ U_ref² L), with U_ref the
-//! filtered speed when the undulation stops (or at the end of the run); C_D = 2D/(ρ U² S_wet) with
+//! mean speed of the last whole tail-beat cycle before the undulation stops (or the run ends); C_D = 2D/(ρ U² S_wet) with
 //! S_wet the wetted perimeter; Re = U L/ν; Re_wave = f L²/ν; Sw = f A L/ν (A the measured
 //! peak-to-peak tail amplitude); η = T U / P; accumulated cost of transport Ω* = E/(m g S) with
 //! E = ∫ P dt (net), m the body mass per unit depth, S the distance travelled.
@@ -67,8 +67,13 @@ impl Series {
         };
         let speed_f = lp(|s| s.speed)?;
         let stop = case.kinematics.stop.unwrap_or(f64::INFINITY);
-        let k_ref = t.iter().rposition(|&x| x <= stop).unwrap_or(t.len() - 1);
-        let u_ref = speed_f[k_ref].abs().max(f64::MIN_POSITIVE);
+        let burst: Vec<Sample> = samples.iter().filter(|s| s.time <= stop).copied().collect();
+        let u_ref = cycle_means(&burst, 1.0 / f, |s| s.speed)
+            .last()
+            .copied()
+            .unwrap_or(speed_f[speed_f.len() - 1])
+            .abs()
+            .max(f64::MIN_POSITIVE);
         Ok(Self {
             thrust_f: lp(Sample::thrust)?,
             drag_f: lp(Sample::drag)?,
