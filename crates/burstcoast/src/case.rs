@@ -319,13 +319,7 @@ impl Case {
 
     /// Parses and validates case text.
     pub fn parse(text: &str) -> Result<Self> {
-        let de =
-            toml::Deserializer::parse(text).map_err(|e| anyhow!("{}", toml_message(&e, text)))?;
-        let case: Case = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner();
-            anyhow!("{}", field_message(&path, &toml_message(&inner, text)))
-        })?;
+        let case: Case = deserialize(text)?;
         case.validate()?;
         Ok(case)
     }
@@ -704,7 +698,17 @@ fn length_error(field: &str, want: usize, got: usize) -> FlowError {
 }
 
 /// A TOML error as one line with the line number of its span.
-pub(crate) fn toml_message(e: &toml::de::Error, text: &str) -> String {
+/// Deserializes TOML case text; the error is one line naming the offending field.
+pub(crate) fn deserialize<T: serde::de::DeserializeOwned>(text: &str) -> Result<T> {
+    let de = toml::Deserializer::parse(text).map_err(|e| anyhow!("{}", toml_message(&e, text)))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        anyhow!("{}", field_message(&path, &toml_message(&inner, text)))
+    })
+}
+
+fn toml_message(e: &toml::de::Error, text: &str) -> String {
     let msg = e.message().trim().replace('\n', " ");
     match e.span() {
         Some(span) => {
@@ -717,7 +721,7 @@ pub(crate) fn toml_message(e: &toml::de::Error, text: &str) -> String {
 
 /// Prefixes a deserialisation message with its field path, moving the names serde puts in the
 /// message ("missing field `x`", "unknown field `x`") into the path.
-pub(crate) fn field_message(path: &str, msg: &str) -> String {
+fn field_message(path: &str, msg: &str) -> String {
     let join = |name: &str| {
         if path.is_empty() || path == "." {
             name.to_string()

@@ -9,7 +9,7 @@ use swimmer::{
     Envelope, FishShape, Fluid, Motion, Numerics, Profile, SwimSetup, Undulation, Window,
 };
 
-use crate::case::{field_message, toml_message};
+use crate::case::deserialize;
 
 /// A swimming case as written in TOML.
 #[derive(Debug, Clone, Deserialize)]
@@ -210,13 +210,7 @@ impl SwimCase {
 
     /// Parses and validates case text.
     pub fn parse(text: &str) -> Result<Self> {
-        let de =
-            toml::Deserializer::parse(text).map_err(|e| anyhow!("{}", toml_message(&e, text)))?;
-        let case: SwimCase = serde_path_to_error::deserialize(de).map_err(|e| {
-            let path = e.path().to_string();
-            let inner = e.into_inner();
-            anyhow!("{}", field_message(&path, &toml_message(&inner, text)))
-        })?;
+        let case: SwimCase = deserialize(text)?;
         case.setup()?;
         case.check_run()?;
         Ok(case)
