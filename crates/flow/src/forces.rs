@@ -140,61 +140,6 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     out
 }
 
-/// The surface elements of body `k` as the band integral of its momentum balance: each cell centre
-/// in the band carries `dF = −ρ p n δ_ε h^D + μ δ_ε (n·∇)u h^D` with the pressure and velocity
-/// gradient of the cell itself.
-///
-/// This is the surface integral `∮ (−p n + μ ∂u/∂n) dS` written over the smoothed delta of the mask
-/// (`∫ χ (−∇p + μ∇²u) dV` integrated by parts), so for a free body — whose pressure acts inside it
-/// too — the elements add up to the force that changes its momentum, and they split into thrust and
-/// drag element by element. [`surface_elements`] instead samples the traction outside the band.
-pub fn band_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<SurfaceElement<D>> {
-    let g = sim.grid();
-    let s = sim.settings();
-    let eps = s.kernel_width * g.h;
-    let t = sim.time();
-    let body = sim.bodies()[k].as_ref();
-    let (blo, bhi) = body.bounds(t);
-    let (mut lo, mut hi) = g.interior();
-    for d in 0..D {
-        let l = ((blo[d] - eps - g.origin[d]) / g.h).floor() + GHOST as f64 - 1.0;
-        let u = ((bhi[d] + eps - g.origin[d]) / g.h).ceil() + GHOST as f64 + 1.0;
-        lo[d] = (l.max(lo[d] as f64) as usize).min(hi[d]);
-        hi[d] = (u.max(lo[d] as f64) as usize).min(hi[d]);
-    }
-    let u = sim.velocity();
-    let p = sim.pressure();
-    let mu = s.nu * s.density;
-    let dv = g.cell_volume();
-    let mut out = Vec::new();
-    g.for_range(lo, hi, |i, idx| {
-        let x = g.centre(idx);
-        let d = body.distance(x, t);
-        let w = surface_delta(d, eps);
-        if w == 0.0 {
-            return;
-        }
-        let n = body.normal(x, t, g.h);
-        let area = w * dv;
-        let grad = velocity_gradient(g, u, i);
-        let pressure = n.map(|c| -s.density * p[i] * c * area);
-        let viscous = std::array::from_fn(|a| {
-            let dudn: f64 = (0..D).map(|b| grad[a][b] * n[b]).sum();
-            mu * dudn * area
-        });
-        let xs: [f64; D] = std::array::from_fn(|c| x[c] - d * n[c]);
-        out.push(SurfaceElement {
-            position: xs,
-            normal: n,
-            area,
-            pressure,
-            viscous,
-            velocity: sim.body_velocity(k, xs),
-        });
-    });
-    out
-}
-
 /// Sums surface elements into a force, with the moment taken about `centre`.
 pub fn sum_elements<const D: usize>(
     elements: &[SurfaceElement<D>],

@@ -1,9 +1,12 @@
-//! Rigid-body velocity fields and the rigid modes used to couple free bodies to the flow.
+//! Rigid-body velocity fields and the momentum-conserving coupling of free bodies.
 //!
-//! A rigid velocity `U + Ω × (x − c)` is a combination of rigid modes `ψₖ` (translations, then
-//! rotations). The BDIM blend is affine in the mode amplitudes: a face changes by `Δu₀ + Σ qₖ Lₖ` with
-//! `Lₖ = (1 − μ₀) ψₖ − μ₁ n·∇ψₖ`. The solver (`Simulation::coupled_projection`) uses these to find
-//! the amplitudes from the body's momentum balance, with the pressure impulse implicit.
+//! A free, neutrally buoyant body takes the rigid velocity `U + Ω × (x − c)` that leaves the momentum
+//! and angular momentum of the fluid under its mask unchanged by the BDIM blend (Gazzola et al. 2011,
+//! written for the discrete blend): with the blend increment `Δu(q) = Δu₀ + Σₖ qₖ Lₖ` affine in the
+//! rigid parameters `q = (U, Ω)`, the parameters solve `Σ_faces ψₘ · Δu(q) = 0` for every rigid
+//! mode `ψₘ`. Because the rigid velocity follows from the momentum of the flow itself rather than
+//! from a force, the coupling is stable at density ratio 1, where the added mass of a slender body
+//! is many times its own.
 
 use crate::bdim::BodyFace;
 
@@ -32,7 +35,7 @@ impl<const D: usize> RigidVelocity<D> {
     }
 
     /// From the mode amplitudes `q` (translations first, then rotations).
-    pub(crate) fn from_modes(centre: [f64; D], q: &[f64]) -> Self {
+    fn from_modes(centre: [f64; D], q: &[f64]) -> Self {
         let mut angular = [0.0; 3];
         for (m, axis) in rotation_axes::<D>().iter().enumerate() {
             angular[*axis] = q[D + m];
@@ -41,15 +44,6 @@ impl<const D: usize> RigidVelocity<D> {
             centre,
             linear: std::array::from_fn(|d| q[d]),
             angular,
-        }
-    }
-
-    /// The mean of two rigid velocities about the same centre.
-    pub fn mean(&self, other: &Self) -> Self {
-        Self {
-            centre: self.centre,
-            linear: std::array::from_fn(|d| 0.5 * (self.linear[d] + other.linear[d])),
-            angular: std::array::from_fn(|k| 0.5 * (self.angular[k] + other.angular[k])),
         }
     }
 
@@ -83,7 +77,7 @@ fn levi_civita(i: usize, j: usize, k: usize) -> f64 {
 
 /// Component `a` of rigid mode `k` at relative position `r`: a unit translation for `k < D`, else
 /// the rotation `e_m × r` about the mode's axis `m`.
-pub(crate) fn mode<const D: usize>(k: usize, a: usize, r: [f64; D]) -> f64 {
+fn mode<const D: usize>(k: usize, a: usize, r: [f64; D]) -> f64 {
     if k < D {
         return if a == k { 1.0 } else { 0.0 };
     }
@@ -102,16 +96,55 @@ fn mode_gradient<const D: usize>(k: usize, a: usize, j: usize) -> f64 {
 
 /// The linear part of the blend increment for mode `k` at a face of component `a` at relative
 /// position `r`: `(1 − μ₀) ψₖ − μ₁ n · ∇ψₖ`.
-pub(crate) fn blend_of_mode<const D: usize>(
-    face: &BodyFace<D>,
-    k: usize,
-    a: usize,
-    r: [f64; D],
-) -> f64 {
+fn blend_of_mode<const D: usize>(face: &BodyFace<D>, k: usize, a: usize, r: [f64; D]) -> f64 {
     let ddn: f64 = (0..D)
         .map(|j| face.mu1n[j] * mode_gradient::<D>(k, a, j))
         .sum();
     (1.0 - face.mu0) * mode(k, a, r) - ddn
+}
+
+/// Accumulates the momentum equations of one free body over its faces and solves them.
+pub(crate) struct MomentumSystem<const D: usize> {
+    centre: [f64; D],
+    matrix: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+impl<const D: usize> MomentumSystem<D> {
+    /// An empty system about `centre`.
+    pub(crate) fn new(centre: [f64; D]) -> Self {
+        let p = RigidVelocity::<D>::MODES;
+        Self {
+            centre,
+            matrix: vec![0.0; p * p],
+            rhs: vec![0.0; p],
+        }
+    }
+
+    /// Adds a face of component `a` at `x` whose blend without rigid motion changes the velocity by
+    /// `increment`.
+    pub(crate) fn add(&mut self, face: &BodyFace<D>, a: usize, x: [f64; D], increment: f64) {
+        let p = RigidVelocity::<D>::MODES;
+        let r = std::array::from_fn(|d| x[d] - self.centre[d]);
+        for m in 0..p {
+            let psi = mode(m, a, r);
+            if psi == 0.0 {
+                continue;
+            }
+            self.rhs[m] -= psi * increment;
+            for k in 0..p {
+                self.matrix[m * p + k] += psi * blend_of_mode(face, k, a, r);
+            }
+        }
+    }
+
+    /// The rigid velocity that conserves the momentum of the fluid under the body, or `None` if the
+    /// body covers no faces (the system is singular).
+    pub(crate) fn solve(mut self) -> Option<RigidVelocity<D>> {
+        let p = RigidVelocity::<D>::MODES;
+        let q = gauss_solve(&mut self.matrix, &mut self.rhs, p)?;
+        Some(RigidVelocity::from_modes(self.centre, &q))
+    }
 }
 
 /// The rigid-motion part of the blend at a face: `Σₖ qₖ Lₖ` for the modes of `rigid`.
@@ -134,7 +167,7 @@ pub(crate) fn blend_of_rigid<const D: usize>(
 
 /// Solves the dense `n × n` system `m q = b` by Gaussian elimination with partial pivoting;
 /// `None` if it is singular.
-pub(crate) fn gauss_solve(m: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
+fn gauss_solve(m: &mut [f64], b: &mut [f64], n: usize) -> Option<Vec<f64>> {
     let scale = m.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
     if scale == 0.0 {
         return None;

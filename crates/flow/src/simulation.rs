@@ -7,11 +7,9 @@
 //! where `R` is convection + diffusion, `B` the BDIM blend with the bodies measured at `tⁿ⁺¹`, and
 //! `P` the projection onto discretely divergence-free fields through `∇·(μ₀∇p) = ∇·u*/Δt`.
 //!
-//! A free body (see [`Simulation::set_free`]) gets its rigid velocity in each stage from its momentum
-//! balance solved together with the projection (see [`Simulation::coupled_projection`]): the blend
-//! changes the momentum under the mask by the pressure impulse on the body, and that pressure is
-//! the superposition `p₀ + Σ qⱼ pⱼ` of the stage's pressure and the responses to each rigid mode,
-//! so the added mass is implicit. The velocity it reports for the step is the mean of its two stages.
+//! A free body (see [`Simulation::set_free`]) gets its rigid velocity in each stage from the momentum
+//! of the fluid under its mask (see [`crate::rigid`]); the velocity it reports for the step is the
+//! one of the final, projected field.
 
 use crate::bdim::Immersed;
 use crate::body::Body;
@@ -21,7 +19,7 @@ use crate::grid::Grid;
 use crate::kernels::{par_fill, par_max, par_update};
 use crate::momentum::{rhs, update_range};
 use crate::multigrid::{Poisson, SolveStats};
-use crate::rigid::{RigidVelocity, blend_of_mode, blend_of_rigid, gauss_solve};
+use crate::rigid::{MomentumSystem, RigidVelocity, blend_of_rigid};
 
 /// Physical and numerical settings of a flow.
 #[derive(Clone, Debug, PartialEq)]
@@ -119,29 +117,6 @@ impl FlowSettings {
     }
 }
 
-/// The pressure response of one rigid mode of one free body.
-struct ModeResponse {
-    body: usize,
-    mode: usize,
-    p: Vec<f64>,
-}
-
-/// A cell of a free body's band: where the pressure acts on the body, `∫ p ∇χ dV`.
-struct BandCell<const D: usize> {
-    body: usize,
-    position: [f64; D],
-    /// Where the wall pressure is sampled: outside the band at `ε` and `2ε` from the surface along
-    /// the normal (linear extrapolation to the wall, as [`crate::forces::surface_elements`]).
-    samples: [[f64; D]; 2],
-    /// Gradient of the solid fraction, `−δ_ε(d) n` (1/length).
-    grad_chi: [f64; D],
-}
-
-/// `x − c`.
-fn relative<const D: usize>(x: [f64; D], c: [f64; D]) -> [f64; D] {
-    std::array::from_fn(|d| x[d] - c[d])
-}
-
 /// What one step did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepStats {
@@ -161,14 +136,6 @@ pub struct Simulation<const D: usize> {
     moving: bool,
     free: Vec<bool>,
     rigid: Vec<Option<RigidVelocity<D>>>,
-    /// Pressure response to each rigid mode of each free body, kept between steps as the next
-    /// step's first guess.
-    modes: Vec<ModeResponse>,
-    /// The rigid velocity each free body took in the predictor stage of the current step.
-    stage: Vec<Option<RigidVelocity<D>>>,
-    /// Cells in the band of the free bodies at the current step, with `∇χ` there (1/length) and
-    /// where their wall pressure is sampled.
-    band: Vec<BandCell<D>>,
     poisson: Poisson<D>,
     u: [Vec<f64>; D],
     u0: [Vec<f64>; D],
@@ -236,9 +203,6 @@ impl<const D: usize> Simulation<D> {
             settings,
             free: vec![false; bodies.len()],
             rigid: vec![None; bodies.len()],
-            modes: Vec::new(),
-            stage: vec![None; bodies.len()],
-            band: Vec::new(),
             bodies,
             immersed: None,
             moving,
@@ -266,23 +230,15 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// Projects the current velocity onto divergence-free fields (e.g. an initial condition that is
-    /// not); the pressure of that projection is discarded. A free body takes part with its momentum
-    /// balance, so this is its release from the given velocity (it shares its momentum with its
+    /// not); the pressure of that projection is discarded. A free body keeps the momentum under its
+    /// mask, so this is its release from the given velocity (it shares the momentum with its
     /// added mass).
     pub fn project_velocity(&mut self) {
         let dt = self.dt;
-        if self.modes.is_empty() {
-            self.project(dt);
-        } else {
-            for a in 0..D {
-                self.u0[a].copy_from_slice(&self.u[a]);
-                self.r[a].iter_mut().for_each(|v| *v = 0.0);
-            }
-            self.advance(dt, false);
-            self.solve_mode_responses(dt);
-            self.rigid = self.coupled_projection(dt, 1.0).1;
-        }
+        self.project(dt);
         self.p.iter_mut().for_each(|v| *v = 0.0);
+        let u = &self.u;
+        self.rigid = self.couple_free_bodies(self.time, |a, j| u[a][j]);
         self.dt = self.next_dt().unwrap_or(self.settings.dt_max);
     }
 
@@ -292,8 +248,16 @@ impl<const D: usize> Simulation<D> {
         }
         let eps = self.settings.kernel_width * self.grid.h;
         let im = Immersed::measure(&self.grid, &self.bodies, t, eps);
-        self.poisson
-            .set_coefficients(|d| im.faces[d].iter().map(|f| (f.index, f.mu0)));
+        // A free body is one fluid with its surroundings in the projection: the pressure acts
+        // inside it too, so the next stage's momentum under its mask carries the full pressure
+        // impulse (Gazzola et al. 2011).
+        let free = &self.free;
+        self.poisson.set_coefficients(|d| {
+            im.faces[d]
+                .iter()
+                .filter(|f| !free[f.body])
+                .map(|f| (f.index, f.mu0))
+        });
         self.immersed = Some(im);
     }
 
@@ -322,32 +286,15 @@ impl<const D: usize> Simulation<D> {
             &mut self.r,
         );
         self.advance(dt, false);
-        let s1 = if self.modes.is_empty() {
-            self.project(dt)
-        } else {
-            self.solve_mode_responses(dt);
-            let (stats, rigid) = self.coupled_projection(dt, 1.0);
-            self.stage = rigid;
-            stats
-        };
+        let s1 = self.project(dt);
         // Corrector.
         rhs(&self.grid, &self.bc, self.settings.nu, &self.u, &mut self.r);
         self.advance(dt, true);
-        let s2 = if self.modes.is_empty() {
-            self.project(0.5 * dt)
-        } else {
-            let (stats, rigid) = self.coupled_projection(dt, 0.5);
-            // Heun: the body leaves the step with the mean of its two stage velocities.
-            self.rigid = rigid
-                .iter()
-                .zip(&self.stage)
-                .map(|(b, a)| match (a, b) {
-                    (Some(a), Some(b)) => Some(a.mean(b)),
-                    _ => None,
-                })
-                .collect();
-            stats
-        };
+        let s2 = self.project(0.5 * dt);
+        // The velocity each free body leaves the step with is the momentum under its mask after the
+        // projection, which is what carries the pressure impulse of the step.
+        let u = &self.u;
+        self.rigid = self.couple_free_bodies(t1, |a, j| u[a][j]);
         self.time = t1;
         self.steps += 1;
         self.last = StepStats {
@@ -359,9 +306,9 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// `u ← B(u⁰ + Δt r)` (predictor) or `u ← ½(u + B(u⁰ + Δt r))` (corrector), then boundaries.
-    /// A free body is blended with its deformation velocity only; its rigid motion is added by
-    /// [`Simulation::coupled_projection`].
     fn advance(&mut self, dt: f64, corrector: bool) {
+        let (u0, r) = (&self.u0, &self.r);
+        let rigid = self.couple_free_bodies(self.time + dt, |a, j| u0[a][j] + dt * r[a][j]);
         let g = &self.grid;
         for a in 0..D {
             let (lo, hi) = update_range(g, &self.bc, a);
@@ -374,7 +321,10 @@ impl<const D: usize> Simulation<D> {
                 let ua = &mut self.u[a];
                 for face in &im.faces[a] {
                     let pred = |j: usize| u0[j] + dt * r[j];
-                    let blended = Immersed::blend(face, g, pred);
+                    let mut blended = Immersed::blend(face, g, pred);
+                    if let Some(rv) = &rigid[face.body] {
+                        blended += blend_of_rigid(face, a, g.face(a, g.unflat(face.index)), rv);
+                    }
                     let i = face.index;
                     if corrector {
                         ua[i] += 0.5 * (blended - pred(i));
@@ -389,205 +339,42 @@ impl<const D: usize> Simulation<D> {
         self.fill_boundaries();
     }
 
-    /// Solves, for every rigid mode of every free body, the pressure that projects the blend
-    /// increment of a unit amplitude of that mode (time factor `dt`): the pressure of a stage is
-    /// then `p₀ + Σ qⱼ pⱼ`, which makes the added mass of the body implicit in
-    /// [`Simulation::coupled_projection`]. The geometry is fixed within a step, so both stages use
-    /// the same responses.
-    fn solve_mode_responses(&mut self, dt: f64) {
-        let g = self.grid.clone();
-        let (lo, hi) = g.interior();
-        let t = self.time + dt;
-        self.band = self.band_cells(t);
-        let mut field: [Vec<f64>; D] = std::array::from_fn(|_| g.zeros());
-        let mut modes = std::mem::take(&mut self.modes);
-        for m in &mut modes {
-            let Some(im) = &self.immersed else { break };
-            let centre = self.bodies[m.body].centre(t);
-            let mut largest: f64 = 0.0;
-            for a in 0..D {
-                let fa = &mut field[a];
-                fa.iter_mut().for_each(|v| *v = 0.0);
-                for face in im.faces[a].iter().filter(|f| f.body == m.body) {
-                    let x = g.face(a, g.unflat(face.index));
-                    let v = blend_of_mode(face, m.mode, a, relative(x, centre));
-                    fa[face.index] = v;
-                    largest = largest.max(v.abs());
-                }
-            }
-            let scale = g.h / dt;
-            let f = &field;
-            par_fill(&g, &mut self.source, lo, hi, |i| {
-                let mut div = 0.0;
-                for (d, fd) in f.iter().enumerate() {
-                    div += fd[i + g.stride[d]] - fd[i];
-                }
-                div * scale
-            });
-            let tol = self.settings.pressure_tolerance * largest.max(f64::MIN_POSITIVE) * scale;
-            self.poisson.solve(&mut m.p, &mut self.source, tol);
-            self.bc.fill_scalar(&g, &mut m.p);
+    /// The rigid velocity of every free body at time `t` for the velocity field `field(a, j)`
+    /// (component `a` at flat index `j`): the one that leaves the fluid momentum under the body
+    /// unchanged by the blend.
+    fn couple_free_bodies(
+        &self,
+        t: f64,
+        field: impl Fn(usize, usize) -> f64,
+    ) -> Vec<Option<RigidVelocity<D>>> {
+        let mut out = vec![None; self.bodies.len()];
+        let Some(im) = &self.immersed else {
+            return out;
+        };
+        if !self.free.iter().any(|&f| f) {
+            return out;
         }
-        self.modes = modes;
-    }
-
-    /// The cells where a free body's solid fraction changes, with its gradient.
-    fn band_cells(&self, t: f64) -> Vec<BandCell<D>> {
         let g = &self.grid;
-        let eps = self.settings.kernel_width * g.h;
-        let mut out = Vec::new();
-        for (k, body) in self.bodies.iter().enumerate() {
-            if !self.free[k] {
-                continue;
-            }
-            let (blo, bhi) = body.bounds(t);
-            let (mut lo, mut hi) = g.interior();
-            for d in 0..D {
-                let l =
-                    ((blo[d] - eps - g.origin[d]) / g.h).floor() + crate::grid::GHOST as f64 - 1.0;
-                let u =
-                    ((bhi[d] + eps - g.origin[d]) / g.h).ceil() + crate::grid::GHOST as f64 + 1.0;
-                lo[d] = (l.max(lo[d] as f64) as usize).min(hi[d]);
-                hi[d] = (u.max(lo[d] as f64) as usize).min(hi[d]);
-            }
-            g.for_range(lo, hi, |_, idx| {
-                let x = g.centre(idx);
-                let d = body.distance(x, t);
-                let w = crate::body::surface_delta(d, eps);
-                if w > 0.0 {
-                    let n = body.normal(x, t, g.h);
-                    let at = |m: f64| -> [f64; D] {
-                        std::array::from_fn(|c| x[c] + (m * eps - d) * n[c])
-                    };
-                    out.push(BandCell {
-                        body: k,
-                        samples: [at(1.0), at(2.0)],
-                        position: x,
-                        grad_chi: n.map(|c| -w * c),
-                    });
+        let mut systems: Vec<Option<MomentumSystem<D>>> = (0..self.bodies.len())
+            .map(|k| self.free[k].then(|| MomentumSystem::new(self.bodies[k].centre(t))))
+            .collect();
+        for a in 0..D {
+            let pred = |j: usize| field(a, j);
+            for face in &im.faces[a] {
+                if let Some(sys) = &mut systems[face.body] {
+                    let increment = Immersed::blend(face, g, pred) - pred(face.index);
+                    sys.add(face, a, g.face(a, g.unflat(face.index)), increment);
                 }
-            });
+            }
+        }
+        for (k, sys) in systems.into_iter().enumerate() {
+            out[k] = sys.and_then(MomentumSystem::solve);
         }
         out
     }
 
-    /// Projects the stage's field with its free bodies' rigid motion found implicitly.
-    ///
-    /// The stage's field is `base + c (B(pred) − pred)` with the deformation-only blend `B`; the
-    /// projection has time factor `c Δt`. With rigid amplitudes `q` the blend adds `c Σ qⱼ Lⱼ` and
-    /// the pressure becomes `p₀ + Σ qⱼ pⱼ`; `q` solves the body's momentum balance
-    /// `Σ ψₘ (B_q(pred) − pred) = Δt ∫ p_wall(q) ψₘ·∇χ dV`: the blend changes the momentum under
-    /// the mask by the pressure impulse on the body, `−∮ p n dS`, written over the band with the
-    /// wall pressure extrapolated from outside it (inside the body the μ₀-weighted pressure is not
-    /// defined). Returns the pressure solve's statistics and each body's rigid velocity.
-    fn coupled_projection(
-        &mut self,
-        dt: f64,
-        c: f64,
-    ) -> (SolveStats, Vec<Option<RigidVelocity<D>>>) {
-        let dtp = c * dt;
-        let stats = self.solve_pressure(dtp);
-        let g = self.grid.clone();
-        let t = self.time + dt;
-        let n = self.modes.len();
-        let mut matrix = vec![0.0; n * n];
-        let mut rhs = vec![0.0; n];
-        let centres: Vec<[f64; D]> = self.bodies.iter().map(|b| b.centre(t)).collect();
-        let mut out = vec![None; self.bodies.len()];
-        let Some(im) = &self.immersed else {
-            return (stats, out);
-        };
-        for a in 0..D {
-            let (u0, r) = (&self.u0[a], &self.r[a]);
-            let pred = |j: usize| u0[j] + dt * r[j];
-            for face in &im.faces[a] {
-                if !self.free[face.body] {
-                    continue;
-                }
-                let i = face.index;
-                let x = g.face(a, g.unflat(i));
-                let increment = Immersed::blend(face, &g, pred) - pred(i);
-                for (row, mm) in self.modes.iter().enumerate() {
-                    if mm.body != face.body {
-                        continue;
-                    }
-                    let psi = crate::rigid::mode(mm.mode, a, relative(x, centres[mm.body]));
-                    if psi == 0.0 {
-                        continue;
-                    }
-                    rhs[row] -= psi * increment;
-                    for (col, mj) in self.modes.iter().enumerate() {
-                        if mj.body == face.body {
-                            let lin =
-                                blend_of_mode(face, mj.mode, a, relative(x, centres[mj.body]));
-                            matrix[row * n + col] += psi * lin;
-                        }
-                    }
-                }
-            }
-        }
-        // The pressure impulse on the body, Δt ∫ p ∇χ dV projected on each mode.
-        for cell in &self.band {
-            for (row, mm) in self.modes.iter().enumerate() {
-                if mm.body != cell.body {
-                    continue;
-                }
-                let r = relative(cell.position, centres[mm.body]);
-                let w: f64 = (0..D)
-                    .map(|a| crate::rigid::mode(mm.mode, a, r) * cell.grad_chi[a])
-                    .sum::<f64>()
-                    * dt;
-                let wall = |f: &[f64]| {
-                    2.0 * crate::interpolate::scalar(&g, f, cell.samples[0])
-                        - crate::interpolate::scalar(&g, f, cell.samples[1])
-                };
-                rhs[row] += w * wall(&self.p);
-                for (col, mj) in self.modes.iter().enumerate() {
-                    matrix[row * n + col] -= w * wall(&mj.p);
-                }
-            }
-        }
-        let Some(q) = gauss_solve(&mut matrix, &mut rhs, n) else {
-            self.apply_pressure(dtp);
-            return (stats, out);
-        };
-        let modes = RigidVelocity::<D>::MODES;
-        for (k, slot) in out.iter_mut().enumerate() {
-            if let Some(first) = self.modes.iter().position(|m| m.body == k) {
-                *slot = Some(RigidVelocity::from_modes(
-                    centres[k],
-                    &q[first..first + modes],
-                ));
-            }
-        }
-        for a in 0..D {
-            let ua = &mut self.u[a];
-            for face in &im.faces[a] {
-                if let Some(rv) = &out[face.body] {
-                    let x = g.face(a, g.unflat(face.index));
-                    ua[face.index] += c * blend_of_rigid(face, a, x, rv);
-                }
-            }
-        }
-        for (qj, m) in q.iter().zip(&self.modes) {
-            for (p, pm) in self.p.iter_mut().zip(&m.p) {
-                *p += qj * pm;
-            }
-        }
-        self.apply_pressure(dtp);
-        (stats, out)
-    }
-
     /// Projects `u` with time factor `dt`: solves for the pressure and removes its gradient.
     fn project(&mut self, dt: f64) -> SolveStats {
-        let stats = self.solve_pressure(dt);
-        self.apply_pressure(dt);
-        stats
-    }
-
-    /// Solves for the pressure that makes `u` divergence-free with time factor `dt` (in `self.p`,
-    /// boundary ghosts filled).
-    fn solve_pressure(&mut self, dt: f64) -> SolveStats {
         let g = self.grid.clone();
         let (lo, hi) = g.interior();
         let u = &self.u;
@@ -601,14 +388,8 @@ impl<const D: usize> Simulation<D> {
         });
         let tol = self.settings.pressure_tolerance * self.settings.velocity_scale * scale;
         let stats = self.poisson.solve(&mut self.p, &mut self.source, tol);
-        self.bc.fill_scalar(&g, &mut self.p);
-        stats
-    }
-
-    /// Removes `dt μ₀ ∇p` from `u`.
-    fn apply_pressure(&mut self, dt: f64) {
-        let g = self.grid.clone();
-        let p = std::mem::take(&mut self.p);
+        let mut p = std::mem::take(&mut self.p);
+        self.bc.fill_scalar(&g, &mut p);
         let k = dt / g.h;
         for a in 0..D {
             let (lo, hi) = update_range(&g, &self.bc, a);
@@ -620,6 +401,7 @@ impl<const D: usize> Simulation<D> {
         }
         self.p = p;
         self.fill_boundaries();
+        stats
     }
 
     /// The next time step from the CFL and viscous limits; fails if the velocity is no longer finite.
@@ -689,10 +471,9 @@ impl<const D: usize> Simulation<D> {
     pub fn bodies(&self) -> &[Box<dyn Body<D>>] {
         &self.bodies
     }
-    /// Makes body `k` free: from the next step on its rigid velocity follows from its momentum
-    /// balance with the fluid (neutrally buoyant, added mass implicit), and [`Body::velocity`]
-    /// supplies only its deformation velocity. Each free body costs one pressure solve per rigid
-    /// mode and step (3 in 2D, 6 in 3D), warm-started from the step before.
+    /// Makes body `k` free: from the next step on its rigid velocity follows from momentum
+    /// conservation with the fluid (neutrally buoyant), and [`Body::velocity`] supplies only its
+    /// deformation velocity.
     pub fn set_free(&mut self, k: usize) -> Result<(), FlowError> {
         if k >= self.bodies.len() {
             return Err(FlowError::invalid(
@@ -701,17 +482,9 @@ impl<const D: usize> Simulation<D> {
                 k as f64,
             ));
         }
-        if !self.free[k] {
-            self.free[k] = true;
-            for mode in 0..RigidVelocity::<D>::MODES {
-                self.modes.push(ModeResponse {
-                    body: k,
-                    mode,
-                    p: self.grid.zeros(),
-                });
-            }
-        }
+        self.free[k] = true;
         self.moving = true;
+        self.measure(self.time);
         Ok(())
     }
 
