@@ -123,8 +123,10 @@ pub struct NumericsSpec {
     pub pressure_tolerance: f64,
 }
 
+/// Swimming runs default to a small Courant number: the fish's speed converges slowly in Δt
+/// (docs/VALIDATION.md: 4 % below the Δt → 0 value at 0.125, 19 % at 0.25, 44 % at 0.5).
 fn default_cfl() -> f64 {
-    0.5
+    0.125
 }
 fn default_kernel() -> f64 {
     1.0
