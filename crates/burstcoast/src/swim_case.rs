@@ -1,7 +1,7 @@
 //! Case files of swimming runs (a `[fish]` table marks one): the fish, its kinematics, the water,
 //! the window that follows it, how it moves and when the run stops. SI units throughout.
 
-use anyhow::{Result, anyhow};
+use anyhow::{Result, anyhow, bail};
 use serde::Deserialize;
 use sha2::{Digest, Sha256};
 use std::path::Path;
@@ -157,6 +157,15 @@ pub enum MotionSpec {
         /// m/s.
         speed: f64,
     },
+    /// A tow at each of `speeds` (m/s) in turn, each over `travel` body lengths: the steady-glide
+    /// drag curve C_D,glide(U) (`glide.csv`) and its power-law fit. `run.duration` is ignored.
+    #[serde(rename = "tow-sweep")]
+    TowSweep {
+        /// Tow speeds, m/s.
+        speeds: Vec<f64>,
+        /// Distance of each tow, body lengths.
+        travel: f64,
+    },
     /// Towed at `speed` (m/s) until `release` (s), then free.
     Released {
         /// m/s.
@@ -186,6 +195,9 @@ pub struct RunSpec {
     pub field_times: Vec<f64>,
     /// Colour limit of the vorticity pictures, 1/s (default 20 f).
     pub vorticity_limit: Option<f64>,
+    /// A `glide.csv` written by a tow sweep (relative to the case file): adds the drag
+    /// amplification β = C_D / C_D,glide(U) to the outputs.
+    pub glide: Option<std::path::PathBuf>,
 }
 
 fn default_checkpoint() -> f64 {
@@ -241,6 +253,17 @@ impl SwimCase {
         if let Some(t) = r.terminal_tolerance {
             positive(t, "run.terminal_tolerance", "a fraction > 0 (e.g. 0.005)")?;
         }
+        if let MotionSpec::TowSweep { speeds, travel } = &self.motion {
+            positive(*travel, "motion.travel", "a distance > 0 in body lengths")?;
+            if speeds.is_empty() {
+                bail!(
+                    "motion.speeds: an empty list is not allowed; expected tow speeds > 0 in m/s"
+                );
+            }
+            for (k, &v) in speeds.iter().enumerate() {
+                positive(v, &format!("motion.speeds[{k}]"), "a tow speed > 0 in m/s")?;
+            }
+        }
         if let Some(v) = r.vorticity_limit {
             positive(v, "run.vorticity_limit", "a vorticity > 0 in 1/s")?;
         }
@@ -288,11 +311,22 @@ impl SwimCase {
             motion: match self.motion {
                 MotionSpec::Free => Motion::Free,
                 MotionSpec::Tow { speed } => Motion::Tow { speed },
+                MotionSpec::TowSweep { ref speeds, .. } => Motion::Tow {
+                    speed: speeds.first().copied().unwrap_or(0.0),
+                },
                 MotionSpec::Released { speed, release } => Motion::Released { speed, release },
             },
         };
         setup.validate()?;
         Ok(setup)
+    }
+
+    /// The same case towed at `speed` over `travel` body lengths (one run of a tow sweep).
+    pub fn tow_at(&self, speed: f64, travel: f64) -> Self {
+        let mut c = self.clone();
+        c.motion = MotionSpec::Tow { speed };
+        c.run.duration = travel * self.fish.length / speed;
+        c
     }
 
     /// SHA-256 (hex) of everything that determines the flow (not the output intervals), so a

@@ -15,9 +15,10 @@ use crate::checkpoint::{Checkpoint, hash_bytes};
 use crate::output::write_atomic;
 use crate::progress::Progress;
 use crate::run_cmd::RunArgs;
-use crate::swim_case::SwimCase;
+use crate::swim_case::{MotionSpec, SwimCase};
 use crate::swim_series::{Series, write_plots};
 use crate::vorticity_image::{Frame, GifRecorder, write_png};
+use swimmer::glide::GlideCurve;
 use swimmer::swim::{FlowFields, SwimState};
 use swimmer::{Pose, Sample, Swimmer};
 
@@ -26,22 +27,61 @@ const PICTURE_SCALE: u32 = 2;
 /// Every how many GIF frames a PNG snapshot is also written.
 const PNG_EVERY: u64 = 10;
 
-/// Runs a swimming case.
+/// Runs a swimming case (or, for a tow sweep, one tow per speed and the glide curve).
 pub fn run(args: &RunArgs) -> Result<()> {
     let case = SwimCase::load(&args.case)?;
+    if let MotionSpec::TowSweep { speeds, travel } = &case.motion {
+        return sweep(&case, speeds, *travel, args);
+    }
+    let glide = match &case.run.glide {
+        Some(p) => {
+            let path = args.case.parent().unwrap_or(Path::new(".")).join(p);
+            Some(read_glide(&path)?)
+        }
+        None => None,
+    };
+    let run = Run {
+        case: &case,
+        case_path: &args.case,
+        out: &args.out,
+        resume: args.resume,
+        stop_after: args.stop_after,
+        glide,
+    };
+    if let Some(summary) = run_case(&run)? {
+        println!("{}", serde_json::to_string(&summary)?);
+    }
+    Ok(())
+}
+
+/// One swimming run to do.
+struct Run<'a> {
+    case: &'a SwimCase,
+    case_path: &'a Path,
+    out: &'a Path,
+    resume: bool,
+    stop_after: Option<u64>,
+    glide: Option<GlideCurve>,
+}
+
+/// Runs one case into its directory; `None` when stopped early by `stop_after`.
+fn run_case(run: &Run) -> Result<Option<serde_json::Value>> {
+    let case = run.case;
     let setup = case
         .setup()
-        .map_err(|e| anyhow!("{}: {e}", args.case.display()))?;
-    let mut swimmer = Swimmer::new(setup).map_err(|e| anyhow!("{}: {e}", args.case.display()))?;
-    let root = args.out.clone();
-    let dirs = Dirs { root };
+        .map_err(|e| anyhow!("{}: {e}", run.case_path.display()))?;
+    let mut swimmer =
+        Swimmer::new(setup).map_err(|e| anyhow!("{}: {e}", run.case_path.display()))?;
+    let dirs = Dirs {
+        root: run.out.to_path_buf(),
+    };
     if dirs.root.exists() && !dirs.root.is_dir() {
         bail!(
             "--out {}: exists and is not a directory",
             dirs.root.display()
         );
     }
-    if dirs.holds_run() && !args.resume {
+    if dirs.holds_run() && !run.resume {
         bail!(
             "--out {}: already holds a run; pass --resume to continue it, or choose another directory",
             dirs.root.display()
@@ -49,7 +89,7 @@ pub fn run(args: &RunArgs) -> Result<()> {
     }
     let hash = case.hash();
     let mut samples = vec![swimmer.last()];
-    if args.resume
+    if run.resume
         && let Some((path, ckpt)) = latest(&dirs, &hash)?
     {
         let step = ckpt.step;
@@ -111,12 +151,12 @@ pub fn run(args: &RunArgs) -> Result<()> {
             write_atomic(&dirs.fields().join(format!("t-{tf:08.4}.vti")), &bytes)?;
             next_field += 1;
         }
-        if now >= case.run.duration - 1e-12 || terminal(&samples, &case) {
+        if now >= case.run.duration - 1e-12 || terminal(&samples, case) {
             break;
         }
         let s = swimmer
             .step()
-            .map_err(|e| anyhow!("{}: {e}", args.case.display()))?;
+            .map_err(|e| anyhow!("{}: {e}", run.case_path.display()))?;
         samples.push(s);
         steps_here += 1;
         progress.update(samples.len() as u64 - 1, s.time, s.time - now);
@@ -124,24 +164,123 @@ pub fn run(args: &RunArgs) -> Result<()> {
             checkpoint(&dirs, &hash, &swimmer, &samples)?;
             next_checkpoint = due(s.time, case.run.checkpoint_interval) + 1;
         }
-        if args.stop_after.is_some_and(|n| steps_here >= n) {
+        if run.stop_after.is_some_and(|n| steps_here >= n) {
             progress.finish();
-            return Ok(());
+            return Ok(None);
         }
     }
     progress.finish();
     checkpoint(&dirs, &hash, &swimmer, &samples)?;
-    let series = Series::new(&samples, &swimmer, &case)?;
+    let series = Series::new(&samples, &swimmer, case, run.glide)?;
     write_atomic(&dirs.root.join("samples.csv"), series.csv().as_bytes())?;
-    let summary = series.summary(&case, &args.case);
+    let summary = series.summary(case, run.case_path);
     write_atomic(
         &dirs.root.join("summary.json"),
         (serde_json::to_string_pretty(&summary)? + "\n").as_bytes(),
     )?;
     write_plots(&series, &dirs.plots())?;
     write_gif(&dirs, next_picture, limit)?;
-    println!("{}", serde_json::to_string(&summary)?);
+    Ok(Some(summary))
+}
+
+/// A tow at each speed (`DIR/tow-NN`, each resumable and skipped once done), then `glide.csv`,
+/// `glide_fit.json` and `plots/glide.png|svg`.
+fn sweep(case: &SwimCase, speeds: &[f64], travel: f64, args: &RunArgs) -> Result<()> {
+    let glide_csv = args.out.join("glide.csv");
+    if glide_csv.exists() && !args.resume {
+        bail!(
+            "--out {}: already holds a tow sweep; pass --resume to continue it, or choose another directory",
+            args.out.display()
+        );
+    }
+    let mut rows = Vec::new();
+    for (k, &speed) in speeds.iter().enumerate() {
+        let out = args.out.join(format!("tow-{k:02}"));
+        let done = out.join("summary.json");
+        let summary: serde_json::Value = if done.exists() {
+            serde_json::from_str(&std::fs::read_to_string(&done)?)
+                .with_context(|| format!("{}: not a summary", done.display()))?
+        } else {
+            let tow = case.tow_at(speed, travel);
+            let run = Run {
+                case: &tow,
+                case_path: &args.case,
+                out: &out,
+                resume: out.exists(),
+                stop_after: args.stop_after,
+                glide: None,
+            };
+            match run_case(&run)? {
+                Some(s) => s,
+                None => return Ok(()),
+            }
+        };
+        let get = |key: &str| {
+            summary[key]
+                .as_f64()
+                .ok_or_else(|| anyhow!("{}: has no {key}", done.display()))
+        };
+        let re = speed * case.fish.length / case.fluid.viscosity;
+        rows.push([
+            speed,
+            re,
+            get("late_drag_N_m")?,
+            get("late_drag_coefficient")?,
+        ]);
+    }
+    let mut text = String::from(
+        "# steady-glide drag of the straight body per tow: mean over the last fifth of each tow; 2D, per unit depth\n\
+         speed_m_s,reynolds,drag_N_m,drag_coefficient\n",
+    );
+    for r in &rows {
+        text += &format!("{:?},{:?},{:?},{:?}\n", r[0], r[1], r[2], r[3]);
+    }
+    write_atomic(&glide_csv, text.as_bytes())?;
+    let points: Vec<(f64, f64)> = rows.iter().map(|r| (r[1], r[3])).collect();
+    let fit = GlideCurve::fit(&points).map_err(|e| anyhow!("{e}"))?;
+    let json = serde_json::json!({
+        "law": "C_D = prefactor * Re^(-exponent), Re = U L / nu, C_D = 2 D / (rho U^2 S_wet)",
+        "prefactor": fit.prefactor,
+        "exponent": fit.exponent,
+        "r_squared": fit.r_squared,
+        "reynolds_range": [fit.range.0, fit.range.1],
+        "tows": rows.len(),
+    });
+    write_atomic(
+        &args.out.join("glide_fit.json"),
+        (serde_json::to_string_pretty(&json)? + "\n").as_bytes(),
+    )?;
+    crate::swim_series::write_glide_plot(&points, &fit, &args.out.join("plots"))?;
+    println!("{}", serde_json::to_string(&json)?);
     Ok(())
+}
+
+/// The glide curve fitted to a `glide.csv` of a tow sweep.
+fn read_glide(path: &Path) -> Result<GlideCurve> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("run.glide: cannot read {}", path.display()))?;
+    let mut points = Vec::new();
+    for (k, line) in text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .enumerate()
+    {
+        let v: Vec<f64> = line
+            .split(',')
+            .map(str::parse)
+            .collect::<Result<_, _>>()
+            .map_err(|e| anyhow!("run.glide: {} line {}: {e}", path.display(), k + 3))?;
+        if v.len() != 4 {
+            bail!(
+                "run.glide: {} line {}: expected 4 columns",
+                path.display(),
+                k + 3
+            );
+        }
+        points.push((v[1], v[3]));
+    }
+    GlideCurve::fit(&points).map_err(|e| anyhow!("run.glide: {}: {e}", path.display()))
 }
 
 /// Whether the cycle-averaged speed has settled (the case's terminal rule).

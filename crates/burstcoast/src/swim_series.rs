@@ -15,6 +15,7 @@ use std::path::Path;
 use crate::plot::{Figure, PALETTE, Series as Line, Style, write_png};
 use crate::swim_case::SwimCase;
 use swimmer::filter::lowpass_uniform;
+use swimmer::glide::GlideCurve;
 use swimmer::{Sample, Swimmer};
 
 /// Standard gravity for the cost of transport, m/s².
@@ -53,11 +54,18 @@ pub struct Series {
     frequency: f64,
     amplitude: f64,
     mass: f64,
+    glide: Option<GlideCurve>,
+    stop: f64,
 }
 
 impl Series {
     /// Filters and scales the samples of a finished run.
-    pub fn new(samples: &[Sample], swimmer: &Swimmer, case: &SwimCase) -> Result<Self> {
+    pub fn new(
+        samples: &[Sample],
+        swimmer: &Swimmer,
+        case: &SwimCase,
+        glide: Option<GlideCurve>,
+    ) -> Result<Self> {
         let setup = swimmer.setup();
         let f = case.kinematics.frequency;
         let t: Vec<f64> = samples.iter().map(|s| s.time).collect();
@@ -87,6 +95,8 @@ impl Series {
             frequency: f,
             amplitude: setup.shape.undulation.tail_amplitude(),
             mass: swimmer.mass(),
+            glide,
+            stop,
         })
     }
 
@@ -100,6 +110,33 @@ impl Series {
 
     fn drag_coefficient(&self, drag: f64, speed: f64, perimeter: f64) -> f64 {
         2.0 * drag / (self.density * speed * speed * perimeter)
+    }
+
+    /// Drag amplification β = C_D / C_D,glide(Re) of step `k` from the filtered drag and speed
+    /// (NaN without a glide curve).
+    fn beta(&self, k: usize) -> f64 {
+        let Some(g) = &self.glide else {
+            return f64::NAN;
+        };
+        let (d, u) = (self.drag_f[k], self.speed_f[k]);
+        let cd = self.drag_coefficient(d, u, self.samples[k].wetted_perimeter);
+        cd / g.coefficient(u.abs() * self.length / self.viscosity)
+    }
+
+    /// Time-weighted mean of `value` over `[a, b)` (NaN if no step falls there).
+    fn mean_over(&self, a: f64, b: f64, value: impl Fn(usize) -> f64) -> f64 {
+        let (mut sum, mut span) = (0.0, 0.0);
+        for k in 1..self.samples.len() {
+            let (t0, t1) = (self.samples[k - 1].time, self.samples[k].time);
+            if t0 >= a && t1 <= b {
+                let v = 0.5 * (value(k - 1) + value(k));
+                if v.is_finite() {
+                    sum += v * (t1 - t0);
+                    span += t1 - t0;
+                }
+            }
+        }
+        if span > 0.0 { sum / span } else { f64::NAN }
     }
 
     /// Every step as CSV: raw SI columns, filtered columns and dimensionless ones.
@@ -193,6 +230,7 @@ impl Series {
                 df / (rho * u * u * l),
                 tf * uf / pf,
                 self.drag_coefficient(df, uf, s.wetted_perimeter),
+                self.beta(k),
                 s.cycles[0] as f64,
                 s.cycles[1] as f64,
             ];
@@ -211,8 +249,24 @@ impl Series {
         let means = cycle_means(&self.samples, period, |s| s.speed);
         let power = cycle_means(&self.samples, period, Sample::power);
         let thrust = cycle_means(&self.samples, period, Sample::thrust);
+        let end = last.time;
+        let late = (0.8 * end, end + 1.0);
+        let period = 1.0 / self.frequency;
+        let burst_end = self.stop.min(end);
+        let beta = |a: f64, b: f64| {
+            let v = self.mean_over(a, b, |k| self.beta(k));
+            if v.is_finite() { Some(v) } else { None }
+        };
         json!({
             "case": path.display().to_string(),
+            "late_speed_m_s": self.mean_over(late.0, late.1, |k| self.samples[k].speed),
+            "late_drag_N_m": self.mean_over(late.0, late.1, |k| self.drag_f[k]),
+            "late_drag_coefficient": self.mean_over(late.0, late.1, |k| {
+                self.drag_coefficient(self.drag_f[k], self.speed_f[k], self.samples[k].wetted_perimeter)
+            }),
+            "beta_first_cycle": beta(0.0, period),
+            "beta_last_burst_cycle": beta(burst_end - period, burst_end),
+            "beta_coast": if self.stop < end { beta(self.stop + period, end) } else { None },
             "version": env!("CARGO_PKG_VERSION"),
             "units": "SI, per unit depth (2D)",
             "steps": k,
@@ -404,4 +458,40 @@ pub fn write_plots(series: &Series, dir: &Path) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// The tow sweep's C_D,glide against Re with its power-law fit, as PNG and SVG.
+pub fn write_glide_plot(points: &[(f64, f64)], fit: &GlideCurve, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let (lo, hi) = fit.range;
+    let curve: Vec<(f64, f64)> = (0..=50)
+        .map(|i| {
+            let re = lo * (hi / lo).powf(i as f64 / 50.0);
+            (re, fit.coefficient(re))
+        })
+        .collect();
+    let fig = Figure {
+        title: format!(
+            "steady glide: C_D = {:.3} Re^-{:.3} (R² = {:.4})",
+            fit.prefactor, fit.exponent, fit.r_squared
+        ),
+        x_label: "Re = U L / ν".to_string(),
+        y_label: "C_D,glide = 2D / (ρ U² S_wet)".to_string(),
+        series: vec![
+            Line {
+                label: "tows".to_string(),
+                points: points.to_vec(),
+                style: Style::CircleLine,
+                color: PALETTE[0],
+            },
+            Line {
+                label: "power-law fit".to_string(),
+                points: curve,
+                style: Style::Line,
+                color: PALETTE[1],
+            },
+        ],
+    };
+    write_png(&fig, &dir.join("glide.png"))?;
+    crate::output::write_atomic(&dir.join("glide.svg"), crate::plot::svg(&fig)?.as_bytes())
 }

@@ -124,3 +124,84 @@ fn bad_swimming_input_names_the_field_and_writes_nothing() {
         assert!(!out.exists(), "{to}: nothing may be written");
     }
 }
+
+/// Three short tows of the straight body at 52 cells per body length.
+const SWEEP: &str = r#"
+[fish]
+length = 0.02
+segments = 64
+[kinematics]
+frequency = 10.0
+alpha = 0.0
+[motion]
+kind = "tow-sweep"
+speeds = [0.02, 0.04, 0.08]
+travel = 1.0
+[window]
+cells_per_length = 52
+ahead = 0.5
+behind = 1.0
+half_height = 0.75
+[run]
+duration = 1.0
+picture_interval = 0.1
+"#;
+
+#[test]
+fn a_tow_sweep_writes_the_glide_curve_and_a_bout_uses_it_for_beta() {
+    let dir = scratch("swim-sweep");
+    let case = write_case(&dir, SWEEP);
+    let out = dir.join("sweep");
+    run_ok(&case, &out, &[]);
+    let glide = std::fs::read_to_string(out.join("glide.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = glide
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    for w in rows.windows(2) {
+        assert!(
+            w[1][2] > w[0][2] && w[1][3] < w[0][3],
+            "drag must rise and C_D fall with speed: {rows:?}"
+        );
+    }
+    let fit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("glide_fit.json")).unwrap())
+            .unwrap();
+    let k = fit["exponent"].as_f64().unwrap();
+    assert!(k > 0.0 && k < 1.0, "C_D ~ Re^-k with k = {k}");
+    assert!(out.join("plots/glide.png").is_file());
+    // Resuming a finished sweep redoes no tow.
+    let stamp = std::fs::metadata(out.join("tow-00/summary.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    run_ok(&case, &out, &["--resume"]);
+    let again = std::fs::metadata(out.join("tow-00/summary.json"))
+        .unwrap()
+        .modified()
+        .unwrap();
+    assert_eq!(stamp, again, "a finished tow must not be rerun");
+
+    let bout = BOUT.replace(
+        "[run]\n",
+        &format!(
+            "[run]\nglide = {:?}\n",
+            out.join("glide.csv").display().to_string()
+        ),
+    );
+    let bcase = dir.join("bout.toml");
+    std::fs::write(&bcase, bout).unwrap();
+    let bout_out = dir.join("bout");
+    run_ok(&bcase, &bout_out, &[]);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(bout_out.join("summary.json")).unwrap())
+            .unwrap();
+    let b0 = summary["beta_first_cycle"].as_f64().unwrap();
+    assert!(
+        b0 > 1.0,
+        "a burst from rest amplifies the drag: beta = {b0}"
+    );
+}

@@ -6,6 +6,7 @@
 pub mod error;
 pub mod filter;
 pub mod fish;
+pub mod glide;
 pub mod kinematics;
 pub mod profile;
 mod quadrature;
