@@ -177,6 +177,7 @@ impl Series {
             "D_star",
             "efficiency_filtered",
             "drag_coefficient_filtered",
+            "beta",
             "pressure_cycles_1",
             "pressure_cycles_2",
         ];
@@ -444,6 +445,21 @@ pub fn write_plots(series: &Series, dir: &Path) -> Result<()> {
             )],
         ),
     ];
+    let mut panels = Vec::from(panels);
+    if s.glide.is_some() {
+        panels.push((
+            "fig4i_beta",
+            "drag amplification versus tail-beat cycles",
+            "tail-beat cycles t f",
+            "β = C_D / C_D,glide(Re)",
+            vec![line(
+                "β filtered",
+                (0..cycles.len()).map(|k| s.beta(k)).collect(),
+                0,
+                &cycles,
+            )],
+        ));
+    }
     for (name, title, x, y, series) in panels {
         let fig = Figure {
             title: title.to_string(),

@@ -55,6 +55,11 @@ fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
         .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
         .collect();
     assert!(rows.len() > 50);
+    let width = header.split(',').count();
+    assert!(
+        rows.iter().all(|r| r.len() == width),
+        "every row has the header's {width} columns"
+    );
     let speed = header.split(',').position(|c| c == "speed_m_s").unwrap();
     assert!(
         rows.iter().any(|r| r[speed] > 0.0),

@@ -2,7 +2,7 @@
 //! at the start and none may appear — the deformation pushes water back exactly as much as the
 //! fish moves forward (the coupling conserves the momentum of the whole flow to round-off).
 
-use flow::{Body, Boundaries, FlowSettings, Grid, Simulation};
+use flow::{Boundaries, FlowSettings, Grid, Simulation};
 use swimmer::{Fish, FishShape, Pose, Profile, Undulation};
 
 #[test]
