@@ -130,16 +130,18 @@ fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> Res
         .map_err(err)?;
     for s in &figure.series {
         let color = s.color;
-        chart
+        let drawn = chart
             .draw_series(LineSeries::new(
                 s.points.iter().copied(),
                 color.stroke_width(2),
             ))
-            .map_err(err)?
-            .label(s.label.as_str())
-            .legend(move |(x, y)| {
+            .map_err(err)?;
+        // A series without a label (e.g. the second of many snapshots) stays out of the legend.
+        if !s.label.is_empty() {
+            drawn.label(s.label.as_str()).legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 24, y)], color.stroke_width(3))
             });
+        }
         match s.style {
             Style::Line => {}
             Style::CircleLine => {

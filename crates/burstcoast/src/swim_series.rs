@@ -16,7 +16,7 @@ use crate::plot::{Figure, PALETTE, Series as Line, Style, write_png};
 use crate::swim_case::SwimCase;
 use swimmer::filter::lowpass_uniform;
 use swimmer::glide::GlideCurve;
-use swimmer::{Sample, Swimmer};
+use swimmer::{FishShape, Pose, Sample, Swimmer};
 
 /// Standard gravity for the cost of transport, m/s².
 const GRAVITY: f64 = 9.81;
@@ -56,6 +56,7 @@ pub struct Series {
     mass: f64,
     glide: Option<GlideCurve>,
     stop: f64,
+    shape: FishShape,
 }
 
 impl Series {
@@ -97,6 +98,7 @@ impl Series {
             mass: swimmer.mass(),
             glide,
             stop,
+            shape: setup.shape,
         })
     }
 
@@ -446,6 +448,13 @@ pub fn write_plots(series: &Series, dir: &Path) -> Result<()> {
         ),
     ];
     let mut panels = Vec::from(panels);
+    panels.push((
+        "fig4a_body_axis",
+        "body axis sequences (blue: burst, grey: coast)",
+        "x / L (lab)",
+        "y / L (lab)",
+        body_axes(s),
+    ));
     if s.glide.is_some() {
         panels.push((
             "fig4i_beta",
@@ -474,6 +483,56 @@ pub fn write_plots(series: &Series, dir: &Path) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// Snapshots of the body axis in the lab (body lengths), 40 over the run (Fig. 4 a): the midline of
+/// the kinematics at each sample's time placed at its centroid and heading.
+fn body_axes(s: &Series) -> Vec<Line> {
+    let l = s.length;
+    let end = s.samples.last().map_or(0.0, |x| x.time);
+    let mut out = Vec::new();
+    let (mut burst, mut coast) = (false, false);
+    for j in 0..=40 {
+        let t = end * j as f64 / 40.0;
+        let Some(x) = s
+            .samples
+            .iter()
+            .min_by(|a, b| (a.time - t).abs().total_cmp(&(b.time - t).abs()))
+        else {
+            continue;
+        };
+        let pose = Pose {
+            centre: x.position,
+            heading: x.heading,
+        };
+        let d = s.shape.at(x.time);
+        let points = d
+            .midline()
+            .iter()
+            .step_by(4)
+            .map(|m| {
+                let p = pose.to_lab(m.position);
+                (p[0] / l, p[1] / l)
+            })
+            .collect();
+        let in_burst = x.time <= s.stop;
+        let first = if in_burst {
+            !std::mem::replace(&mut burst, true)
+        } else {
+            !std::mem::replace(&mut coast, true)
+        };
+        out.push(Line {
+            label: match (first, in_burst) {
+                (true, true) => "burst".to_string(),
+                (true, false) => "coast".to_string(),
+                _ => String::new(),
+            },
+            points,
+            style: Style::Line,
+            color: if in_burst { PALETTE[0] } else { PALETTE[3] },
+        });
+    }
+    out
 }
 
 /// The tow sweep's C_D,glide against Re with its power-law fit, as PNG and SVG.

@@ -70,6 +70,7 @@ fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
     assert!(summary["tail_amplitude_L"].as_f64().unwrap() > 0.2);
     for f in [
         "vorticity.gif",
+        "plots/fig4a_body_axis.png",
         "plots/fig4b_speed.png",
         "plots/fig4i_drag_coefficient.svg",
         "fields/t-000.0500.vti",
