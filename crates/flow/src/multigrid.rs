@@ -341,6 +341,17 @@ impl<const D: usize> Level<D> {
                 }
                 0.5 * s
             });
+            if self.periodic[d] {
+                // The high boundary face is the image of the low one. With an odd fine count the
+                // last coarse cell is a single fine cell, and the formula above finds no fine face
+                // at 2·n_c; without this copy the operator would lose its symmetry across the wrap.
+                let (n, st) = (g.n[d], g.stride[d]);
+                let c = &mut self.coef[d];
+                let (mut plo, mut phi) = g.interior();
+                plo[d] = GHOST;
+                phi[d] = GHOST + 1;
+                g.for_range(plo, phi, |i, _| c[i + n * st] = c[i]);
+            }
         }
     }
 

@@ -199,3 +199,28 @@ fn an_outflow_without_inflow_is_rejected() {
         .unwrap_or_default();
     assert!(err.starts_with("boundaries.x_high"), "{err}");
 }
+
+#[test]
+fn periodic_grids_that_coarsen_to_odd_sizes_project_correctly() {
+    // 52 × 26 coarsens through 13 and 7 cells: a leftover single cell sits next to the periodic wrap.
+    for n in [[52, 26], [26, 26], [13, 13]] {
+        let h = 1.0 / n[1] as f64;
+        let g = Grid::new(n, h, [0.0; 2]).unwrap();
+        let s = FlowSettings::new(1e-3, 1.0, h);
+        let mut sim = Simulation::new(g, Boundaries::periodic(), s, vec![], false).unwrap();
+        sim.set_velocity(|a, x| {
+            if a == 0 {
+                (std::f64::consts::TAU * x[1]).sin() + 0.3 * (12.0 * x[0]).cos()
+            } else {
+                0.2 * (9.0 * x[1]).cos()
+            }
+        });
+        for _ in 0..3 {
+            let st = sim.step().unwrap_or_else(|e| panic!("{n:?}: {e}"));
+            assert!(st.pressure.iter().all(|p| p.cycles < 20), "{n:?}: {st:?}");
+        }
+        let bound = sim.settings().pressure_tolerance * sim.settings().velocity_scale / h;
+        let div = max_divergence(&sim);
+        assert!(div <= bound * 1.0001, "{n:?}: max |div u| = {div:e}");
+    }
+}
