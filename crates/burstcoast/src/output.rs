@@ -15,6 +15,21 @@ pub fn temp_path(path: &Path) -> Result<PathBuf> {
     Ok(path.with_file_name(format!(".{}.tmp", name.to_string_lossy())))
 }
 
+/// Checks an output directory before a run writes to it: it must be a directory if it exists, and
+/// hold no earlier run (`holds_run`) unless the run resumes.
+pub fn check_out_dir(root: &Path, holds_run: bool, resume: bool) -> Result<()> {
+    if root.exists() && !root.is_dir() {
+        bail!("--out {}: exists and is not a directory", root.display());
+    }
+    if holds_run && !resume {
+        bail!(
+            "--out {}: already holds a run; pass --resume to continue it, or choose another directory",
+            root.display()
+        );
+    }
+    Ok(())
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file beside it, flushed to disk, then renamed
 /// over `path`, so a reader (or a killed run) never sees a half-written file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {

@@ -136,18 +136,7 @@ impl<const D: usize> Runner<D> {
         let dir = RunDir {
             root: args.out.clone(),
         };
-        if dir.root.exists() && !dir.root.is_dir() {
-            bail!(
-                "--out {}: exists and is not a directory",
-                dir.root.display()
-            );
-        }
-        if dir.holds_run() && !args.resume {
-            bail!(
-                "--out {}: already holds a run; pass --resume to continue it, or choose another directory",
-                dir.root.display()
-            );
-        }
+        crate::output::check_out_dir(&dir.root, dir.holds_run(), args.resume)?;
         let hash = case.hash();
         let mut log = ForcesLog::new(D, problem.bodies.len());
         let mut snapshots = Vec::new();

@@ -75,18 +75,7 @@ fn run_case(run: &Run) -> Result<Option<serde_json::Value>> {
     let dirs = Dirs {
         root: run.out.to_path_buf(),
     };
-    if dirs.root.exists() && !dirs.root.is_dir() {
-        bail!(
-            "--out {}: exists and is not a directory",
-            dirs.root.display()
-        );
-    }
-    if dirs.holds_run() && !run.resume {
-        bail!(
-            "--out {}: already holds a run; pass --resume to continue it, or choose another directory",
-            dirs.root.display()
-        );
-    }
+    crate::output::check_out_dir(&dirs.root, dirs.holds_run(), run.resume)?;
     let hash = case.hash();
     let mut samples = vec![swimmer.last()];
     if run.resume

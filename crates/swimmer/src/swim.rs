@@ -14,7 +14,7 @@ use flow::forces::surface_elements;
 use flow::{Boundaries, FlowSettings, Grid, Inflow, Side, Simulation};
 
 use crate::error::{SwimmerError, require};
-use crate::fish::{Fish, FishShape, MaterialPoint, Pose};
+use crate::fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
 
 /// Fluid properties (SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -316,6 +316,7 @@ impl Swimmer {
             heading: 0.0,
         };
         let fish = Fish::new(&setup.shape, pose, 0.0);
+        let deformation = fish.deformation().clone();
         let mut sim = Simulation::new(grid, bc, settings, vec![Box::new(fish)], true)?;
         let free = matches!(setup.motion, Motion::Free);
         let mut frame_velocity = 0.0;
@@ -339,7 +340,7 @@ impl Swimmer {
             free,
             last: Sample::default(),
         };
-        me.last = me.measure(0.0, 0.0, [0, 0]);
+        me.last = me.measure(0.0, 0.0, [0, 0], &deformation);
         Ok(me)
     }
 
@@ -373,6 +374,7 @@ impl Swimmer {
         self.frame_position += dt * self.frame_velocity;
         let t1 = t0 + dt;
         let fish = Fish::new(&self.setup.shape, self.pose, t1);
+        let deformation = fish.deformation().clone();
         self.sim.replace_body(0, Box::new(fish))?;
         let stats = self.sim.step()?;
         let (v, w) = match self.sim.rigid_velocity(0) {
@@ -385,14 +387,14 @@ impl Swimmer {
         self.velocity = [v, self.velocity[0]];
         self.angular = [w, self.angular[0]];
         let cycles = [stats.pressure[0].cycles, stats.pressure[1].cycles];
-        let sample = self.measure(dt, t1, cycles);
+        let sample = self.measure(dt, t1, cycles, &deformation);
         self.last = sample;
         Ok(sample)
     }
 
-    /// Measures forces, powers and energies at the current time (`dt` is the step just taken, 0 at
-    /// the start).
-    fn measure(&self, dt: f64, t: f64, cycles: [usize; 2]) -> Sample {
+    /// Measures forces, powers and energies at the current time `t` (`dt` is the step just taken,
+    /// 0 at the start), with the body's deformation at `t` as the fish was built with it.
+    fn measure(&self, dt: f64, t: f64, cycles: [usize; 2], deformation: &Deformation) -> Sample {
         let rho = self.setup.fluid.density;
         let pose = self.pose;
         let (sin, cos) = pose.heading.sin_cos();
@@ -425,7 +427,6 @@ impl Swimmer {
             let u = [e.velocity[0] + frame[0], e.velocity[1] + frame[1]];
             s.hydro_power -= dot(f, u);
         }
-        let deformation = self.setup.shape.at(t);
         s.wetted_perimeter = perimeter(deformation.outline());
         let points = deformation.material_points(3);
         let acc = if dt > 0.0 {
