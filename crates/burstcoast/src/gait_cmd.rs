@@ -270,7 +270,7 @@ fn assemble(args: AssembleArgs) -> Result<()> {
         db.coast(),
         args.upper * length,
         args.lower * length,
-        db.fish().mass_kg,
+        db.fish().mass,
     )
     .map_err(|e| anyhow!("{e}"))?;
     #[derive(Serialize)]

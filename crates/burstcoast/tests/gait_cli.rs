@@ -166,7 +166,7 @@ fn a_malformed_database_gets_one_line_and_nothing_is_written() {
     let manifest = db.join("manifest.json");
     let text = std::fs::read_to_string(&manifest)
         .expect("manifest")
-        .replacen("\"schema_version\": 1", "\"schema_version\": 7", 1);
+        .replacen("\"schema_version\": 2", "\"schema_version\": 7", 1);
     std::fs::write(&manifest, text).expect("edit");
     let out = scratch("bad-out");
     let run = burstcoast(&[

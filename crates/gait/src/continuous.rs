@@ -52,7 +52,7 @@ impl<'a> ContinuousSearch<'a> {
             frequencies,
             amplitudes: space.amplitudes_with_edges(),
             slices,
-            weight: db.fish().mass_kg * GRAVITY,
+            weight: db.fish().mass * GRAVITY,
         })
     }
 

@@ -13,7 +13,7 @@ use crate::coast::TabulatedCoast;
 use crate::error::GaitError;
 
 /// The manifest schema version this build reads and writes.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 /// File name of the manifest inside a database folder.
 pub const MANIFEST: &str = "manifest.json";
 
@@ -23,8 +23,8 @@ pub const MANIFEST: &str = "manifest.json";
 pub struct FishModel {
     /// Body length L, m.
     pub length_m: f64,
-    /// Body mass m, kg (the cost of transport divides by m g).
-    pub mass_kg: f64,
+    /// Body mass m: kg in 3D, kg per metre of depth in 2D (the cost of transport divides by m g).
+    pub mass: f64,
     /// Fluid density ρ, kg/m³.
     pub density_kg_per_m3: f64,
     /// Kinematic viscosity ν, m²/s.
@@ -53,6 +53,9 @@ pub struct TableFiles {
     pub coast: String,
     /// Steady-glide drag curve.
     pub glide_drag: String,
+    /// Cycle-averaged time series of every burst (optional; the fits of Fig. 5 need it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub burst_series: Option<String>,
 }
 
 /// The manifest, as stored in `manifest.json`.
@@ -86,10 +89,27 @@ pub struct BurstEntry {
     pub amplitude: f64,
     /// Terminal velocity U_T, m/s.
     pub terminal_velocity: f64,
-    /// Terminal power P_T, W.
+    /// Terminal power P_T, W (W/m in 2D).
     pub terminal_power: f64,
-    /// Terminal thrust, N, where measured.
+    /// Terminal thrust, N (N/m in 2D), where measured.
     pub terminal_thrust: Option<f64>,
+}
+
+/// One sample of a burst's cycle-averaged time series (schema 2, table `burst_series`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BurstSample {
+    /// Tail-beat frequency f of the burst, Hz.
+    pub frequency: f64,
+    /// Amplitude factor α of the burst.
+    pub alpha: f64,
+    /// Time since the burst started from rest, s.
+    pub time: f64,
+    /// Cycle-averaged forward velocity, m/s.
+    pub velocity: f64,
+    /// Cycle-averaged power P = P_hydro + P_body, W (W/m in 2D).
+    pub power: f64,
+    /// Cycle-averaged thrust, N (N/m in 2D), where measured.
+    pub thrust: Option<f64>,
 }
 
 /// One sample of the coast: time s, velocity m/s, distance m.
@@ -108,7 +128,7 @@ pub struct CoastSample {
 pub struct GlideDrag {
     /// Steady glide velocity, m/s.
     pub velocity: f64,
-    /// Drag of the straight body at that velocity, N.
+    /// Drag of the straight body at that velocity, N (N/m in 2D).
     pub drag: f64,
 }
 
@@ -123,6 +143,8 @@ pub struct Database {
     pub coast_samples: Vec<CoastSample>,
     /// The steady-glide drag curve, by increasing velocity.
     pub glide_drag: Vec<GlideDrag>,
+    /// The bursts' cycle-averaged time series (empty when the database has none), by burst then time.
+    pub series: Vec<BurstSample>,
     frequencies: Vec<f64>,
     alphas: Vec<f64>,
     map: BurstMap,
@@ -136,67 +158,70 @@ struct Column {
     required: bool,
 }
 
-const BURST_COLUMNS: [Column; 6] = [
+/// Units of power, force and mass: SI in 3D, per metre of depth in 2D.
+struct Units {
+    power: &'static str,
+    force: &'static str,
+}
+
+impl Units {
+    fn of(dimension: u8) -> Self {
+        if dimension == 2 {
+            Self {
+                power: "W/m",
+                force: "N/m",
+            }
+        } else {
+            Self {
+                power: "W",
+                force: "N",
+            }
+        }
+    }
+}
+
+const fn column(name: &'static str, unit: &'static str, required: bool) -> Column {
     Column {
-        name: "frequency",
-        unit: "Hz",
-        required: true,
-    },
-    Column {
-        name: "alpha",
-        unit: "1",
-        required: true,
-    },
-    Column {
-        name: "amplitude",
-        unit: "L",
-        required: true,
-    },
-    Column {
-        name: "terminal_velocity",
-        unit: "m/s",
-        required: true,
-    },
-    Column {
-        name: "terminal_power",
-        unit: "W",
-        required: true,
-    },
-    Column {
-        name: "terminal_thrust",
-        unit: "N",
-        required: false,
-    },
-];
+        name,
+        unit,
+        required,
+    }
+}
+
+fn burst_columns(u: &Units) -> [Column; 6] {
+    [
+        column("frequency", "Hz", true),
+        column("alpha", "1", true),
+        column("amplitude", "L", true),
+        column("terminal_velocity", "m/s", true),
+        column("terminal_power", u.power, true),
+        column("terminal_thrust", u.force, false),
+    ]
+}
+
 const COAST_COLUMNS: [Column; 3] = [
-    Column {
-        name: "time",
-        unit: "s",
-        required: true,
-    },
-    Column {
-        name: "velocity",
-        unit: "m/s",
-        required: true,
-    },
-    Column {
-        name: "distance",
-        unit: "m",
-        required: true,
-    },
+    column("time", "s", true),
+    column("velocity", "m/s", true),
+    column("distance", "m", true),
 ];
-const DRAG_COLUMNS: [Column; 2] = [
-    Column {
-        name: "velocity",
-        unit: "m/s",
-        required: true,
-    },
-    Column {
-        name: "drag",
-        unit: "N",
-        required: true,
-    },
-];
+
+fn drag_columns(u: &Units) -> [Column; 2] {
+    [
+        column("velocity", "m/s", true),
+        column("drag", u.force, true),
+    ]
+}
+
+fn series_columns(u: &Units) -> [Column; 6] {
+    [
+        column("frequency", "Hz", true),
+        column("alpha", "1", true),
+        column("time", "s", true),
+        column("velocity", "m/s", true),
+        column("power", u.power, true),
+        column("thrust", u.force, false),
+    ]
+}
 
 impl Database {
     /// Validates the parts and builds the interpolants. Checks: a complete (f, α) grid with one entry per
@@ -308,11 +333,60 @@ impl Database {
             bursts,
             coast_samples,
             glide_drag,
+            series: Vec::new(),
             frequencies,
             alphas,
             map,
             coast,
         })
+    }
+
+    /// Adds the bursts' cycle-averaged time series (schema 2). Checks that every sample belongs to a burst of
+    /// the grid, that each burst's times strictly increase from t ≥ 0, and that the values are finite; names
+    /// the table `burst_series.csv` unless the manifest already names it.
+    pub fn with_series(mut self, series: Vec<BurstSample>) -> Result<Self, GaitError> {
+        let mut last: BTreeMap<(usize, usize), f64> = BTreeMap::new();
+        for s in &series {
+            let i = index_of(&self.frequencies, s.frequency);
+            let j = index_of(&self.alphas, s.alpha);
+            if self.frequencies.get(i) != Some(&s.frequency) || self.alphas.get(j) != Some(&s.alpha)
+            {
+                return Err(GaitError::Invalid(format!(
+                    "burst series sample at f = {} Hz, alpha = {}: no such burst in the grid",
+                    s.frequency, s.alpha
+                )));
+            }
+            let values = [s.time, s.velocity, s.power, s.thrust.unwrap_or(0.0)];
+            if values.iter().any(|v| !v.is_finite()) || s.time < 0.0 {
+                return Err(GaitError::Invalid(format!(
+                    "burst series at f = {} Hz, alpha = {}, t = {} s: time must be >= 0 and every value finite",
+                    s.frequency, s.alpha, s.time
+                )));
+            }
+            if let Some(&t0) = last.get(&(i, j))
+                && s.time <= t0
+            {
+                return Err(GaitError::Invalid(format!(
+                    "burst series at f = {} Hz, alpha = {}: time {} s does not follow {t0} s",
+                    s.frequency, s.alpha, s.time
+                )));
+            }
+            last.insert((i, j), s.time);
+        }
+        self.series = series;
+        if self.manifest.tables.burst_series.is_none() && !self.series.is_empty() {
+            self.manifest.tables.burst_series = Some("burst_series.csv".into());
+        }
+        Ok(self)
+    }
+
+    /// The time series of the burst at grid point (`frequency` Hz, `alpha`), in time order (empty if none).
+    pub fn burst_series(&self, frequency: f64, alpha: f64) -> Vec<BurstSample> {
+        self.series
+            .iter()
+            .filter(|s| s.frequency == frequency && s.alpha == alpha)
+            .copied()
+            .collect()
     }
 
     /// Reads and validates the database in folder `dir` (a `manifest.json` and its tables).
@@ -321,7 +395,8 @@ impl Database {
         let text = read(&manifest_path)?;
         let manifest = parse_manifest(&manifest_path, &text)?;
         let rows = |file: &str, columns: &[Column]| read_table(&dir.join(file), columns);
-        let bursts = rows(&manifest.tables.bursts, &BURST_COLUMNS)?
+        let units = Units::of(manifest.fish.dimension);
+        let bursts = rows(&manifest.tables.bursts, &burst_columns(&units))?
             .into_iter()
             .map(|r| BurstEntry {
                 frequency: r[0].unwrap_or(f64::NAN),
@@ -340,14 +415,28 @@ impl Database {
                 distance: r[2].unwrap_or(f64::NAN),
             })
             .collect();
-        let drag = rows(&manifest.tables.glide_drag, &DRAG_COLUMNS)?
+        let drag = rows(&manifest.tables.glide_drag, &drag_columns(&units))?
             .into_iter()
             .map(|r| GlideDrag {
                 velocity: r[0].unwrap_or(f64::NAN),
                 drag: r[1].unwrap_or(f64::NAN),
             })
             .collect();
-        Self::new(manifest, bursts, coast, drag)
+        let series = match &manifest.tables.burst_series {
+            Some(file) => rows(file, &series_columns(&units))?
+                .into_iter()
+                .map(|r| BurstSample {
+                    frequency: r[0].unwrap_or(f64::NAN),
+                    alpha: r[1].unwrap_or(f64::NAN),
+                    time: r[2].unwrap_or(f64::NAN),
+                    velocity: r[3].unwrap_or(f64::NAN),
+                    power: r[4].unwrap_or(f64::NAN),
+                    thrust: r[5],
+                })
+                .collect(),
+            None => Vec::new(),
+        };
+        Self::new(manifest, bursts, coast, drag)?.with_series(series)
     }
 
     /// The manifest and tables as (file name, contents) pairs, ready to be written into a folder.
@@ -364,7 +453,8 @@ impl Database {
                 .collect::<Vec<_>>()
                 .join(",")
         };
-        let mut bursts = header(&BURST_COLUMNS) + "\n";
+        let units = Units::of(self.manifest.fish.dimension);
+        let mut bursts = header(&burst_columns(&units)) + "\n";
         for b in &self.bursts {
             let thrust = b
                 .terminal_thrust
@@ -379,17 +469,29 @@ impl Database {
         for c in &self.coast_samples {
             coast += &format!("{:e},{:e},{:e}\n", c.time, c.velocity, c.distance);
         }
-        let mut drag = header(&DRAG_COLUMNS) + "\n";
+        let mut drag = header(&drag_columns(&units)) + "\n";
         for g in &self.glide_drag {
             drag += &format!("{:e},{:e}\n", g.velocity, g.drag);
         }
         let tables = &self.manifest.tables;
-        Ok(vec![
+        let mut files = vec![
             (MANIFEST.to_string(), manifest + "\n"),
             (tables.bursts.clone(), bursts),
             (tables.coast.clone(), coast),
             (tables.glide_drag.clone(), drag),
-        ])
+        ];
+        if let Some(name) = &tables.burst_series {
+            let mut text = header(&series_columns(&units)) + "\n";
+            for s in &self.series {
+                let thrust = s.thrust.map(|t| format!("{t:e}")).unwrap_or_default();
+                text += &format!(
+                    "{},{},{:e},{:e},{:e},{thrust}\n",
+                    s.frequency, s.alpha, s.time, s.velocity, s.power
+                );
+            }
+            files.push((name.clone(), text));
+        }
+        Ok(files)
     }
 
     /// The database's name.
@@ -456,7 +558,7 @@ fn check_manifest(m: &Manifest) -> Result<(), GaitError> {
     let fish = &m.fish;
     let positive = [
         ("fish.length_m", fish.length_m),
-        ("fish.mass_kg", fish.mass_kg),
+        ("fish.mass", fish.mass),
         ("fish.density_kg_per_m3", fish.density_kg_per_m3),
         (
             "fish.kinematic_viscosity_m2_per_s",

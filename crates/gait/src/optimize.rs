@@ -96,7 +96,7 @@ impl<'a> Searcher<'a> {
         Ok(Self {
             db,
             space,
-            mass: db.fish().mass_kg,
+            mass: db.fish().mass,
             tol: VELOCITY_RESOLUTION * db.fish().length_m,
             grid,
         })

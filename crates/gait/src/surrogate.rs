@@ -134,7 +134,7 @@ pub fn paper() -> Result<Database, GaitError> {
         ),
         fish: FishModel {
             length_m: LENGTH,
-            mass_kg: DENSITY * body::volume(LENGTH),
+            mass: DENSITY * body::volume(LENGTH),
             density_kg_per_m3: DENSITY,
             kinematic_viscosity_m2_per_s: VISCOSITY,
             dimension: 3,
@@ -147,6 +147,7 @@ pub fn paper() -> Result<Database, GaitError> {
             bursts: "bursts.csv".into(),
             coast: "coast.csv".into(),
             glide_drag: "glide_drag.csv".into(),
+            burst_series: None,
         },
     };
     Database::new(manifest, bursts, coast, glide_drag)

@@ -10,7 +10,7 @@ fn no_kinematics_at_the_target_speed_is_cheaper_than_the_continuous_optimum() {
     let space = SearchSpace::paper(&db).expect("overlapping ranges");
     let search = ContinuousSearch::new(&db, &space).expect("slices");
     let l = db.fish().length_m;
-    let weight = db.fish().mass_kg * gait::assembly::GRAVITY;
+    let weight = db.fish().mass * gait::assembly::GRAVITY;
     for speed in [1.0, 2.0, 3.0, 4.0, 5.0] {
         let target = speed * l;
         let best = search.optimize(target).expect("reachable");

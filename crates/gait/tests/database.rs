@@ -91,12 +91,12 @@ fn a_header_without_its_unit_is_refused() {
 fn an_unknown_schema_version_is_refused() {
     let err = load_error("schema", |name, c| {
         if name == "manifest.json" {
-            c.replacen("\"schema_version\": 1", "\"schema_version\": 2", 1)
+            c.replacen("\"schema_version\": 2", "\"schema_version\": 3", 1)
         } else {
             c
         }
     });
-    assert!(err.contains("schema_version 2 is not supported"), "{err}");
+    assert!(err.contains("schema_version 3 is not supported"), "{err}");
 }
 
 #[test]
@@ -123,4 +123,85 @@ fn the_surrogate_is_calibrated_to_the_papers_bout() {
             / (1000.0 * l.powi(3) * b.frequency.powi(3) * (b.amplitude * l).powi(2));
         assert!((cp - 0.65).abs() < 1e-12);
     }
+}
+
+/// The surrogate recast as a 2D database with a burst time series (schema 2).
+fn two_dimensional_with_series() -> Database {
+    let mut db = surrogate::paper().expect("builds");
+    db.manifest.fish.dimension = 2;
+    let series = db
+        .bursts
+        .iter()
+        .flat_map(|b| {
+            (0..5).map(move |k| gait::database::BurstSample {
+                frequency: b.frequency,
+                alpha: b.alpha,
+                time: 0.1 * f64::from(k),
+                velocity: b.terminal_velocity * (1.0 - (-f64::from(k)).exp()),
+                power: b.terminal_power,
+                thrust: (k > 0).then_some(1e-3),
+            })
+        })
+        .collect();
+    db.with_series(series).expect("a valid series")
+}
+
+#[test]
+fn a_two_dimensional_database_with_series_survives_a_round_trip() {
+    let db = two_dimensional_with_series();
+    let dir = std::env::temp_dir().join(format!("gait-db-2d-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    for (name, contents) in db.to_files().expect("encodable") {
+        if name == "bursts.csv" {
+            assert!(contents.starts_with("frequency [Hz],alpha [1],amplitude [L],terminal_velocity [m/s],terminal_power [W/m],terminal_thrust [N/m]"), "{contents}");
+        }
+        std::fs::write(dir.join(&name), contents).expect("write");
+    }
+    let loaded = Database::load(&dir).expect("loads");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert_eq!(loaded.manifest, db.manifest);
+    assert_eq!(loaded.series.len(), 200);
+    let one = loaded.burst_series(10.0, 0.12);
+    assert_eq!(one.len(), 5);
+    assert_eq!(one[0].thrust, None);
+    assert!((one[4].velocity / db.burst_series(10.0, 0.12)[4].velocity - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_series_out_of_time_order_or_off_the_grid_is_refused() {
+    let db = surrogate::paper().expect("builds");
+    let sample = |f: f64, t: f64| gait::database::BurstSample {
+        frequency: f,
+        alpha: 0.1,
+        time: t,
+        velocity: 0.01,
+        power: 1e-4,
+        thrust: None,
+    };
+    let err = db
+        .clone()
+        .with_series(vec![sample(6.0, 0.2), sample(6.0, 0.1)])
+        .expect_err("time goes back")
+        .to_string();
+    assert!(err.contains("does not follow"), "{err}");
+    let err = db
+        .with_series(vec![sample(7.0, 0.1)])
+        .expect_err("not a grid point")
+        .to_string();
+    assert!(err.contains("no such burst"), "{err}");
+}
+
+#[test]
+fn a_two_dimensional_table_headed_in_three_dimensional_units_is_refused() {
+    let db = two_dimensional_with_series();
+    let dir = std::env::temp_dir().join(format!("gait-db-2du-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp folder");
+    for (name, contents) in db.to_files().expect("encodable") {
+        std::fs::write(dir.join(&name), contents.replace("[W/m]", "[W]")).expect("write");
+    }
+    let err = Database::load(&dir).expect_err("wrong unit").to_string();
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(err.contains("terminal_power [W/m]"), "{err}");
 }

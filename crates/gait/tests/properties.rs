@@ -26,7 +26,7 @@ proptest! {
         let upper = top * burst.terminal_velocity;
         let lower = coast_min + bottom * (upper - coast_min);
         prop_assume!(lower > coast_min && lower < upper);
-        let m = db.fish().mass_kg;
+        let m = db.fish().mass;
         let g = assemble_trimmed(&burst, db.coast(), upper, lower, m).expect("bounds on both curves");
         prop_assert!(g.mean_speed >= lower && g.mean_speed <= upper, "{} not in [{lower}, {upper}]", g.mean_speed);
         prop_assert!(g.cot > 0.0 && g.cot.is_finite());
