@@ -3,6 +3,8 @@
 mod bench_cmd;
 mod case;
 mod checkpoint;
+mod database_cmd;
+mod fit_cmd;
 mod gait_cmd;
 mod gait_report;
 mod output;
@@ -40,6 +42,8 @@ enum Command {
     Bench(bench_cmd::BenchArgs),
     /// Burst-and-coast and continuous gait optimisation from a database of bursts and a coast.
     Gait(gait_cmd::GaitArgs),
+    /// Build, inspect, distribute and fit a database of our own burst, coast and tow simulations.
+    Database(database_cmd::DatabaseArgs),
 }
 
 /// Runs the command. Exit status: 0 success, 1 a validation check failed, 2 an error (printed as one
@@ -51,6 +55,7 @@ fn main() -> ExitCode {
         Command::Validate(args) => validate_cmd::run(args),
         Command::Bench(args) => bench_cmd::run(args).map(|()| true),
         Command::Gait(args) => gait_cmd::run(args).map(|()| true),
+        Command::Database(args) => database_cmd::run(args).map(|()| true),
     };
     match outcome {
         Ok(true) => ExitCode::SUCCESS,
