@@ -3,7 +3,10 @@
 mod bench_cmd;
 mod case;
 mod checkpoint;
+mod database_assemble;
+mod database_build;
 mod database_cmd;
+mod database_jobs;
 mod fit_cmd;
 mod gait_cmd;
 mod gait_report;
@@ -16,6 +19,7 @@ mod staged;
 mod swim_case;
 mod swim_cmd;
 mod swim_series;
+mod sweep;
 mod validate_cmd;
 mod vorticity_image;
 mod vtk;

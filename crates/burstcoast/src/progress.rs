@@ -2,7 +2,7 @@
 //!
 //! Drawn on standard error only when that is a terminal, so logs and pipes stay clean.
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use std::io::IsTerminal as _;
 
 /// Resolution of the bar: its length in ticks.
@@ -17,14 +17,24 @@ pub struct Progress {
 impl Progress {
     /// A bar from simulated time `start` to `end` (s), hidden when standard error is no terminal.
     pub fn new(start: f64, end: f64) -> Self {
-        let bar = if std::io::stderr().is_terminal() {
-            ProgressBar::new(TICKS)
-        } else {
+        Self::in_group(None, "", start, end)
+    }
+
+    /// A bar labelled `label` inside `group` (one line of a multi-bar display, e.g. one case of a
+    /// database build), or standalone when `group` is `None`.
+    pub fn in_group(group: Option<&MultiProgress>, label: &str, start: f64, end: f64) -> Self {
+        let bar = if !std::io::stderr().is_terminal() {
             ProgressBar::hidden()
+        } else if let Some(g) = group {
+            g.add(ProgressBar::new(TICKS))
+        } else {
+            ProgressBar::new(TICKS)
         };
-        if let Ok(style) = ProgressStyle::with_template(
-            "[{elapsed_precise}] {wide_bar} {percent:>3}% {msg} · ETA {eta}",
-        ) {
+        let template = format!(
+            "{label}{}[{{elapsed_precise}}] {{wide_bar}} {{percent:>3}}% {{msg}} · ETA {{eta}}",
+            if label.is_empty() { "" } else { " " }
+        );
+        if let Ok(style) = ProgressStyle::with_template(&template) {
             bar.set_style(style);
         }
         let p = Self { bar, end };

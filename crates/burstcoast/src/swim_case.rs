@@ -2,7 +2,7 @@
 //! the window that follows it, how it moves and when the run stops. SI units throughout.
 
 use anyhow::{Result, anyhow, bail};
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::Path;
 use swimmer::{
@@ -12,7 +12,7 @@ use swimmer::{
 use crate::case::deserialize;
 
 /// A swimming case as written in TOML.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct SwimCase {
     /// The body.
@@ -35,7 +35,7 @@ pub struct SwimCase {
 }
 
 /// `[fish]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FishSpec {
     /// Body length L, m.
@@ -50,7 +50,7 @@ fn default_segments() -> usize {
 }
 
 /// `[kinematics]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct KinematicsSpec {
     /// Tail-beat frequency f, Hz.
@@ -75,7 +75,7 @@ fn default_wavelength() -> f64 {
 }
 
 /// `[fluid]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FluidSpec {
     /// Density, kg/m³.
@@ -95,7 +95,7 @@ impl Default for FluidSpec {
 }
 
 /// `[window]`, body lengths.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct WindowSpec {
     /// Cells per body length.
@@ -109,7 +109,7 @@ pub struct WindowSpec {
 }
 
 /// `[numerics]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NumericsSpec {
     /// Courant number.
@@ -146,7 +146,7 @@ impl Default for NumericsSpec {
 }
 
 /// `[motion]`.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields, rename_all = "lowercase", tag = "kind")]
 pub enum MotionSpec {
     /// Free swimming from rest.
@@ -176,7 +176,7 @@ pub enum MotionSpec {
 }
 
 /// `[run]`.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
     /// Longest simulated time, s.

@@ -47,6 +47,8 @@ pub fn run(args: &RunArgs) -> Result<()> {
         resume: args.resume,
         stop_after: args.stop_after,
         glide,
+        group: None,
+        label: "",
     };
     if let Some(summary) = run_case(&run)? {
         println!("{}", serde_json::to_string(&summary)?);
@@ -55,17 +57,27 @@ pub fn run(args: &RunArgs) -> Result<()> {
 }
 
 /// One swimming run to do.
-struct Run<'a> {
-    case: &'a SwimCase,
-    case_path: &'a Path,
-    out: &'a Path,
-    resume: bool,
-    stop_after: Option<u64>,
-    glide: Option<GlideCurve>,
+pub(crate) struct Run<'a> {
+    /// The case.
+    pub case: &'a SwimCase,
+    /// Its file, as named in messages and in the summary.
+    pub case_path: &'a Path,
+    /// Output directory.
+    pub out: &'a Path,
+    /// Continue from the last checkpoint in `out` (or start afresh if there is none).
+    pub resume: bool,
+    /// Stop after this many steps, as a killed run would.
+    pub stop_after: Option<u64>,
+    /// The steady-glide curve for β, if any.
+    pub glide: Option<GlideCurve>,
+    /// The multi-bar display this run's progress bar joins, if any.
+    pub group: Option<&'a indicatif::MultiProgress>,
+    /// Label of the progress bar.
+    pub label: &'a str,
 }
 
 /// Runs one case into its directory; `None` when stopped early by `stop_after`.
-fn run_case(run: &Run) -> Result<Option<serde_json::Value>> {
+pub(crate) fn run_case(run: &Run) -> Result<Option<serde_json::Value>> {
     let case = run.case;
     let setup = case
         .setup()
@@ -108,7 +120,12 @@ fn run_case(run: &Run) -> Result<Option<serde_json::Value>> {
     }
     let f = case.kinematics.frequency;
     let limit = case.run.vorticity_limit.unwrap_or(20.0 * f);
-    let progress = Progress::new(swimmer.last().time, case.run.duration);
+    let progress = Progress::in_group(
+        run.group,
+        run.label,
+        swimmer.last().time,
+        case.run.duration,
+    );
     let mut next_checkpoint = due(swimmer.last().time, case.run.checkpoint_interval) + 1;
     let mut next_picture = if samples.len() > 1 {
         due(swimmer.last().time, case.run.picture_interval) + 1
@@ -198,6 +215,8 @@ fn sweep(case: &SwimCase, speeds: &[f64], travel: f64, args: &RunArgs) -> Result
                 resume: out.exists(),
                 stop_after: args.stop_after,
                 glide: None,
+                group: None,
+                label: "",
             };
             match run_case(&run)? {
                 Some(s) => s,

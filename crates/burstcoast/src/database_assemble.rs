@@ -1,0 +1,283 @@
+//! Turns the finished entries of a database folder into the database the optimiser reads
+//! (docs/DATABASE.md, schema 2): `bursts.csv` from each burst's last whole cycle, `burst_series.csv`
+//! from its cycle-averaged curves, `coast.csv` from the released coast, `glide_drag.csv` from the tows,
+//! and `manifest.json` (written last, so a folder with a manifest always holds whole tables).
+
+use anyhow::{Context, Result, anyhow, bail};
+use std::path::Path;
+
+use gait::Database;
+use gait::database::{
+    BurstEntry, BurstFit, BurstSample, CoastSample, FishModel, GlideDrag, Manifest, SCHEMA_VERSION,
+    TableFiles,
+};
+
+use crate::database_build::entry_dir;
+use crate::output::write_atomic;
+use crate::sweep::{Entry, Sweep};
+
+/// Samples per tail-beat cycle of the stored burst series.
+pub const SERIES_PER_CYCLE: f64 = 20.0;
+/// Relative velocity drop between stored coast samples.
+const COAST_STEP: f64 = 1e-3;
+
+/// A run's `samples.csv`: its header and rows.
+struct Samples {
+    header: Vec<String>,
+    rows: Vec<Vec<f64>>,
+}
+
+impl Samples {
+    fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("{}: cannot read", path.display()))?;
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let header: Vec<String> = lines
+            .next()
+            .ok_or_else(|| anyhow!("{}: empty", path.display()))?
+            .split(',')
+            .map(str::to_string)
+            .collect();
+        let rows = lines
+            .enumerate()
+            .map(|(k, l)| {
+                l.split(',')
+                    .map(|c| c.parse::<f64>())
+                    .collect::<Result<Vec<f64>, _>>()
+                    .map_err(|e| anyhow!("{}: row {}: {e}", path.display(), k + 1))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self { header, rows })
+    }
+
+    fn column(&self, name: &str) -> Result<Vec<f64>> {
+        let i = self
+            .header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| anyhow!("samples.csv has no column {name}"))?;
+        Ok(self.rows.iter().map(|r| r[i]).collect())
+    }
+}
+
+fn summary(dir: &Path) -> Result<serde_json::Value> {
+    let path = dir.join("summary.json");
+    serde_json::from_str(&std::fs::read_to_string(&path)?)
+        .with_context(|| format!("{}: not a summary", path.display()))
+}
+
+fn number(v: &serde_json::Value, key: &str, dir: &Path) -> Result<f64> {
+    v[key]
+        .as_f64()
+        .ok_or_else(|| anyhow!("{}/summary.json: no {key}", dir.display()))
+}
+
+/// Linear interpolation of (t, y) at `x` (t increasing, x inside).
+fn interpolate(t: &[f64], y: &[f64], x: f64) -> f64 {
+    let k = t.partition_point(|&v| v < x).clamp(1, t.len() - 1);
+    let w = (x - t[k - 1]) / (t[k] - t[k - 1]);
+    y[k - 1] + w * (y[k] - y[k - 1])
+}
+
+/// The burst's filtered curves resampled every 1/(20 f) s from t = 0.
+fn burst_series(dir: &Path, frequency: f64, alpha: f64) -> Result<Vec<BurstSample>> {
+    let s = Samples::read(&dir.join("samples.csv"))?;
+    let t = s.column("time_s")?;
+    let u = s.column("speed_filtered_m_s")?;
+    let p = s.column("power_filtered_W_m")?;
+    let th = s.column("thrust_filtered_N_m")?;
+    let end = *t.last().ok_or_else(|| anyhow!("{}: no samples", dir.display()))?;
+    let dt = 1.0 / (SERIES_PER_CYCLE * frequency);
+    let n = (end / dt + 1e-9).floor() as usize;
+    Ok((0..=n)
+        .map(|k| {
+            let x = (k as f64 * dt).min(end);
+            BurstSample {
+                frequency,
+                alpha,
+                time: x,
+                velocity: interpolate(&t, &u, x),
+                power: interpolate(&t, &p, x),
+                thrust: Some(interpolate(&t, &th, x)),
+            }
+        })
+        .collect())
+}
+
+/// The coast after the release: time and distance since the release, kept where the velocity has
+/// dropped by at least 0.1 % since the last kept sample (so the table decelerates strictly).
+fn coast_table(dir: &Path, release: f64) -> Result<Vec<CoastSample>> {
+    let s = Samples::read(&dir.join("samples.csv"))?;
+    let t = s.column("time_s")?;
+    let u = s.column("speed_m_s")?;
+    let x = s.column("distance_m")?;
+    let k0 = t.partition_point(|&v| v < release);
+    if k0 >= t.len() {
+        bail!("{}: the coast has no samples after its release", dir.display());
+    }
+    let x0 = interpolate(&t, &x, release);
+    let mut out: Vec<CoastSample> = Vec::new();
+    for k in k0..t.len() {
+        let c = CoastSample {
+            time: t[k] - release,
+            velocity: u[k],
+            distance: x[k] - x0,
+        };
+        let keep = match out.last() {
+            None => true,
+            Some(l) => {
+                c.velocity < l.velocity * (1.0 - COAST_STEP)
+                    && c.time > l.time
+                    && c.distance > l.distance
+            }
+        };
+        if keep {
+            out.push(c);
+        }
+    }
+    if let Some(first) = out.first_mut() {
+        first.time = first.time.max(0.0);
+    }
+    Ok(out)
+}
+
+/// Least-squares rate coefficient a of U/U_T = 1 − exp(−a t f sqrt(A/L)) over every series sample.
+fn rate_coefficient(bursts: &[BurstEntry], series: &[BurstSample]) -> f64 {
+    let residual = |a: f64| -> f64 {
+        series
+            .iter()
+            .filter_map(|s| {
+                let b = bursts
+                    .iter()
+                    .find(|b| b.frequency == s.frequency && b.alpha == s.alpha)?;
+                let ts = s.time * s.frequency * b.amplitude.sqrt();
+                let r = s.velocity / b.terminal_velocity - (1.0 - (-a * ts).exp());
+                Some(r * r)
+            })
+            .sum()
+    };
+    let (mut lo, mut hi) = (1e-3_f64, 1e3_f64);
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..200 {
+        let (m1, m2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+        if residual(m1) < residual(m2) {
+            hi = m2;
+        } else {
+            lo = m1;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Assembles the database of `sweep` in `dir` from its finished entries; returns a summary.
+pub fn assemble(sweep: &Sweep, dir: &Path) -> Result<serde_json::Value> {
+    let mut bursts = Vec::new();
+    let mut series = Vec::new();
+    let mut mass = f64::NAN;
+    for e in sweep.entries() {
+        if let Entry::Burst { frequency, alpha } = e {
+            let d = entry_dir(dir, e);
+            let s = summary(&d)?;
+            mass = number(&s, "mass_kg_m", &d)?;
+            bursts.push(BurstEntry {
+                frequency,
+                alpha,
+                amplitude: number(&s, "tail_amplitude_L", &d)?,
+                terminal_velocity: number(&s, "last_cycle_mean_speed_m_s", &d)?,
+                terminal_power: number(&s, "last_cycle_mean_power_W_m", &d)?,
+                terminal_thrust: Some(number(&s, "last_cycle_mean_thrust_N_m", &d)?),
+            });
+            series.extend(burst_series(&d, frequency, alpha)?);
+        }
+    }
+    let mut glide = Vec::new();
+    for e in sweep.entries() {
+        if let Entry::Tow { speed, .. } = e {
+            let d = entry_dir(dir, e);
+            glide.push(GlideDrag {
+                velocity: speed,
+                drag: number(&summary(&d)?, "late_drag_N_m", &d)?,
+            });
+        }
+    }
+    let coast = coast_table(&entry_dir(dir, Entry::Coast), sweep.coast.hold)?;
+    let a = rate_coefficient(&bursts, &series);
+    let w = &sweep.window;
+    let manifest = Manifest {
+        schema_version: SCHEMA_VERSION,
+        name: sweep.database.name.clone(),
+        description: sweep.database.description.clone(),
+        provenance: format!(
+            "Direct simulations with burstcoast {} (2D, BDIM, free swimming with momentum-conserving \
+             coupling), {} cells per body length, window {} L ahead, {} L behind, {} L half-height, CFL {}. \
+             Bursts from rest until the cycle-averaged speed changes by less than {} per cycle (or {} \
+             cycles): U_T, P_T and thrust are the means over the last whole tail-beat cycle, A the measured \
+             peak-to-peak tail excursion of the kinematics; burst_series holds the zero-phase low-pass \
+             (cutoff f) curves every 1/(20 f) s. Coast: the straight body towed at {} x the largest U_T for \
+             {} s, then released; coast.csv keeps samples at least 0.1 % slower than the previous one. \
+             Glide drag: the mean filtered drag over the last fifth of each tow of {} L. \
+             rate_coefficient: least-squares fit of U/U_T = 1 - exp(-a t f sqrt(A/L)) over every \
+             burst_series sample. Per unit depth (2D).",
+            env!("CARGO_PKG_VERSION"),
+            w.cells_per_length,
+            w.ahead,
+            w.behind,
+            w.half_height,
+            sweep.numerics.cfl,
+            sweep.burst.terminal_tolerance,
+            sweep.burst.max_cycles,
+            sweep.coast.speed_factor,
+            sweep.coast.hold,
+            sweep.tows.travel,
+        ),
+        fish: FishModel {
+            length_m: sweep.fish.length,
+            mass,
+            density_kg_per_m3: sweep.fluid.density,
+            kinematic_viscosity_m2_per_s: sweep.fluid.viscosity,
+            dimension: 2,
+            produced_by: format!(
+                "burstcoast {} direct simulation, 2D, {} cells/L",
+                env!("CARGO_PKG_VERSION"),
+                w.cells_per_length
+            ),
+        },
+        burst_fit: BurstFit {
+            rate_coefficient: a,
+        },
+        tables: TableFiles {
+            bursts: "bursts.csv".into(),
+            coast: "coast.csv".into(),
+            glide_drag: "glide_drag.csv".into(),
+            burst_series: Some("burst_series.csv".into()),
+        },
+    };
+    let db = Database::new(manifest, bursts, coast, glide)
+        .and_then(|db| db.with_series(series))
+        .map_err(|e| anyhow!("{}: the simulations do not make a valid database: {e}", dir.display()))?;
+    let files = db.to_files().map_err(|e| anyhow!("{e}"))?;
+    let (manifest, tables): (Vec<_>, Vec<_>) = files
+        .into_iter()
+        .partition(|(name, _)| name == gait::database::MANIFEST);
+    for (name, text) in tables.iter().chain(&manifest) {
+        write_atomic(&dir.join(name), text.as_bytes())?;
+    }
+    let fastest = db
+        .bursts
+        .iter()
+        .map(|b| b.terminal_velocity)
+        .fold(0.0, f64::max);
+    Ok(serde_json::json!({
+        "database": db.name(),
+        "folder": dir.display().to_string(),
+        "bursts": db.bursts.len(),
+        "rate_coefficient": a,
+        "largest_terminal_speed_L_s": fastest / sweep.fish.length,
+        "coast_samples": db.coast_samples.len(),
+        "coast_speed_range_L_s": [
+            db.coast_samples.last().map(|c| c.velocity / sweep.fish.length),
+            db.coast_samples.first().map(|c| c.velocity / sweep.fish.length),
+        ],
+        "glide_points": db.glide_drag.len(),
+    }))
+}

@@ -1,0 +1,361 @@
+//! Sweep files of `burstcoast database build`: the (f, α) grid of bursts from rest, the tow speeds of
+//! the glide-drag curve and the coast, over one fish, water, window and numerics. Each entry becomes an
+//! ordinary swimming case ([`SwimCase`]) written beside its results, so any entry can be rerun alone
+//! with `burstcoast run`. SI units throughout.
+
+use anyhow::{Result, anyhow, bail};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::Path;
+
+use crate::case::deserialize;
+use crate::swim_case::{
+    FishSpec, FluidSpec, KinematicsSpec, MotionSpec, NumericsSpec, RunSpec, SwimCase, WindowSpec,
+};
+
+/// A database sweep as written in TOML.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    /// Name and description written into the manifest.
+    pub database: DatabaseSpec,
+    /// The (f, α) grid of bursts.
+    pub grid: GridSpec,
+    /// How each burst runs.
+    #[serde(default)]
+    pub burst: BurstSpec,
+    /// The coast.
+    #[serde(default)]
+    pub coast: CoastSpec,
+    /// The tows of the steady-glide drag curve.
+    pub tows: TowSpec,
+    /// The body.
+    pub fish: FishSpec,
+    /// The water.
+    #[serde(default)]
+    pub fluid: FluidSpec,
+    /// The box that follows the fish.
+    pub window: WindowSpec,
+    /// Numerical settings.
+    #[serde(default)]
+    pub numerics: NumericsSpec,
+}
+
+/// `[database]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DatabaseSpec {
+    /// Short name, printed with every result.
+    pub name: String,
+    /// One paragraph on what the database is.
+    pub description: String,
+}
+
+/// `[grid]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// Tail-beat frequencies f, Hz.
+    pub frequencies: Vec<f64>,
+    /// Amplitude factors α of Eq. 1.
+    pub alphas: Vec<f64>,
+}
+
+/// `[burst]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BurstSpec {
+    /// Most tail-beat cycles of a burst (its duration is `max_cycles / f`).
+    #[serde(default = "default_max_cycles")]
+    pub max_cycles: f64,
+    /// A burst ends earlier once its cycle-averaged speed changes by less than this fraction per cycle.
+    #[serde(default = "default_terminal_tolerance")]
+    pub terminal_tolerance: f64,
+}
+
+fn default_max_cycles() -> f64 {
+    30.0
+}
+fn default_terminal_tolerance() -> f64 {
+    0.005
+}
+
+impl Default for BurstSpec {
+    fn default() -> Self {
+        Self {
+            max_cycles: default_max_cycles(),
+            terminal_tolerance: default_terminal_tolerance(),
+        }
+    }
+}
+
+/// `[coast]`: a straight body towed at `speed_factor` × the largest burst terminal speed for `hold`
+/// seconds, then released to coast for `duration` seconds.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoastSpec {
+    /// Start speed over the largest burst terminal speed (> 1).
+    #[serde(default = "default_speed_factor")]
+    pub speed_factor: f64,
+    /// Tow time before the release, s.
+    #[serde(default = "default_hold")]
+    pub hold: f64,
+    /// Coasting time after the release, s.
+    #[serde(default = "default_coast_duration")]
+    pub duration: f64,
+}
+
+fn default_speed_factor() -> f64 {
+    1.1
+}
+fn default_hold() -> f64 {
+    0.2
+}
+fn default_coast_duration() -> f64 {
+    3.0
+}
+
+impl Default for CoastSpec {
+    fn default() -> Self {
+        Self {
+            speed_factor: default_speed_factor(),
+            hold: default_hold(),
+            duration: default_coast_duration(),
+        }
+    }
+}
+
+/// `[tows]`.
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TowSpec {
+    /// Tow speeds, m/s, increasing.
+    pub speeds: Vec<f64>,
+    /// Distance of each tow, body lengths.
+    pub travel: f64,
+}
+
+/// One simulation of the database.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Entry {
+    /// A burst from rest at (frequency Hz, α).
+    Burst {
+        /// Hz.
+        frequency: f64,
+        /// Amplitude factor.
+        alpha: f64,
+    },
+    /// Tow number `index` of `[tows]`.
+    Tow {
+        /// Position in `tows.speeds`.
+        index: usize,
+        /// m/s.
+        speed: f64,
+    },
+    /// The coast (its speed depends on the bursts' results).
+    Coast,
+}
+
+impl Entry {
+    /// The entry's folder name inside `cases/`, e.g. `burst-f10-a0.11`, `tow-03`, `coast`.
+    pub fn name(&self) -> String {
+        match self {
+            Self::Burst { frequency, alpha } => format!("burst-f{frequency}-a{alpha}"),
+            Self::Tow { index, .. } => format!("tow-{index:02}"),
+            Self::Coast => "coast".into(),
+        }
+    }
+}
+
+impl Sweep {
+    /// Reads and validates a sweep file; errors are one line naming the field.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow!("{}: cannot read the sweep file: {e}", path.display()))?;
+        Self::parse(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
+    }
+
+    /// Parses and validates sweep text: every entry's case must be a valid swimming case.
+    pub fn parse(text: &str) -> Result<Self> {
+        let sweep: Sweep = deserialize(text)?;
+        sweep.check()?;
+        Ok(sweep)
+    }
+
+    fn check(&self) -> Result<()> {
+        let positive_list = |values: &[f64], field: &str, what: &str| -> Result<()> {
+            if values.is_empty() {
+                bail!("{field}: an empty list is not allowed; expected {what}");
+            }
+            for (k, &v) in values.iter().enumerate() {
+                if !(v.is_finite() && v > 0.0) {
+                    bail!("{field}[{k}]: {v} is not allowed; expected {what}");
+                }
+            }
+            if values.windows(2).any(|w| w[1] <= w[0]) {
+                bail!("{field}: values must strictly increase");
+            }
+            Ok(())
+        };
+        positive_list(
+            &self.grid.frequencies,
+            "grid.frequencies",
+            "frequencies > 0 in Hz",
+        )?;
+        positive_list(&self.grid.alphas, "grid.alphas", "amplitude factors > 0")?;
+        if self.grid.frequencies.len() < 2 || self.grid.alphas.len() < 2 {
+            bail!("grid: at least 2 frequencies and 2 alphas are needed to interpolate bursts");
+        }
+        positive_list(&self.tows.speeds, "tows.speeds", "tow speeds > 0 in m/s")?;
+        if self.tows.speeds.len() < 2 {
+            bail!("tows.speeds: at least 2 speeds are needed for a glide-drag curve");
+        }
+        let positive = |v: f64, field: &str, what: &str| -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(anyhow!("{field}: {v} is not allowed; expected {what}"))
+            }
+        };
+        positive(self.tows.travel, "tows.travel", "a distance > 0 in L")?;
+        positive(self.burst.max_cycles, "burst.max_cycles", "a number of cycles > 0")?;
+        positive(
+            self.burst.terminal_tolerance,
+            "burst.terminal_tolerance",
+            "a fraction > 0 (e.g. 0.005)",
+        )?;
+        if !(self.coast.speed_factor.is_finite() && self.coast.speed_factor > 1.0) {
+            bail!(
+                "coast.speed_factor: {} is not allowed; expected a factor > 1 (the coast must start above \
+                 every burst's terminal speed)",
+                self.coast.speed_factor
+            );
+        }
+        positive(self.coast.hold, "coast.hold", "a time > 0 in s")?;
+        positive(self.coast.duration, "coast.duration", "a time > 0 in s")?;
+        for e in self.entries() {
+            let case = match e {
+                Entry::Coast => self.coast_case(self.tows.speeds[0]),
+                _ => self.case(e),
+            };
+            case.setup()
+                .map_err(|err| anyhow!("entry {}: {err}", e.name()))?;
+        }
+        Ok(())
+    }
+
+    /// Every entry: the bursts (largest amplitude first, the longest runs), the tows, then the coast.
+    pub fn entries(&self) -> Vec<Entry> {
+        let mut out = Vec::new();
+        for &alpha in self.grid.alphas.iter().rev() {
+            for &frequency in self.grid.frequencies.iter().rev() {
+                out.push(Entry::Burst { frequency, alpha });
+            }
+        }
+        for (index, &speed) in self.tows.speeds.iter().enumerate() {
+            out.push(Entry::Tow { index, speed });
+        }
+        out.push(Entry::Coast);
+        out
+    }
+
+    /// The entry called `name`.
+    pub fn entry(&self, name: &str) -> Result<Entry> {
+        self.entries()
+            .into_iter()
+            .find(|e| e.name() == name)
+            .ok_or_else(|| {
+                anyhow!("--case {name}: no such entry (entries are burst-f<f>-a<alpha>, tow-<NN>, coast)")
+            })
+    }
+
+    fn base(&self, kinematics: KinematicsSpec, motion: MotionSpec, run: RunSpec) -> SwimCase {
+        SwimCase {
+            fish: self.fish.clone(),
+            kinematics,
+            fluid: self.fluid.clone(),
+            window: self.window.clone(),
+            numerics: self.numerics.clone(),
+            motion,
+            run,
+        }
+    }
+
+    fn run_spec(duration: f64, terminal_tolerance: Option<f64>, picture_interval: f64) -> RunSpec {
+        RunSpec {
+            duration,
+            terminal_tolerance,
+            checkpoint_interval: (duration / 10.0).max(0.05),
+            picture_interval,
+            field_times: Vec::new(),
+            vorticity_limit: None,
+            glide: None,
+        }
+    }
+
+    fn straight(&self) -> KinematicsSpec {
+        KinematicsSpec {
+            frequency: self.grid.frequencies[self.grid.frequencies.len() / 2],
+            alpha: 0.0,
+            wavelength: swimmer::kinematics::DEFAULT_WAVELENGTH,
+            start: 0.0,
+            stop: None,
+            ramp: 0.0,
+        }
+    }
+
+    /// The swimming case of a burst or tow entry (the coast needs its speed: [`Sweep::coast_case`]).
+    pub fn case(&self, entry: Entry) -> SwimCase {
+        match entry {
+            Entry::Burst { frequency, alpha } => {
+                let duration = self.burst.max_cycles / frequency;
+                self.base(
+                    KinematicsSpec {
+                        frequency,
+                        alpha,
+                        wavelength: swimmer::kinematics::DEFAULT_WAVELENGTH,
+                        start: 0.0,
+                        stop: None,
+                        ramp: 0.0,
+                    },
+                    MotionSpec::Free,
+                    Self::run_spec(
+                        duration,
+                        Some(self.burst.terminal_tolerance),
+                        1.0 / frequency,
+                    ),
+                )
+            }
+            Entry::Tow { speed, .. } => {
+                let duration = self.tows.travel * self.fish.length / speed;
+                self.base(
+                    self.straight(),
+                    MotionSpec::Tow { speed },
+                    Self::run_spec(duration, None, duration / 20.0),
+                )
+            }
+            Entry::Coast => self.coast_case(f64::NAN),
+        }
+    }
+
+    /// The coast: towed at `speed` (m/s) for `coast.hold`, then released for `coast.duration`.
+    pub fn coast_case(&self, speed: f64) -> SwimCase {
+        let duration = self.coast.hold + self.coast.duration;
+        self.base(
+            self.straight(),
+            MotionSpec::Released {
+                speed,
+                release: self.coast.hold,
+            },
+            Self::run_spec(duration, None, duration / 40.0),
+        )
+    }
+
+    /// SHA-256 (hex) of the sweep's content (not its formatting or comments): a database folder is only
+    /// continued, or merged, by the sweep that started it.
+    pub fn hash(&self) -> Result<String> {
+        let canonical = toml::to_string(self).map_err(|e| anyhow!("sweep: {e}"))?;
+        let d = Sha256::digest(canonical.as_bytes());
+        Ok(d.iter().map(|b| format!("{b:02x}")).collect())
+    }
+}
