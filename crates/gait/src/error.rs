@@ -46,6 +46,9 @@ pub enum GaitError {
         /// Unit of value, min and max.
         unit: &'static str,
     },
+    /// The data do not support a fit (too few samples, no spread, no burst time series).
+    #[error("fit: {0}")]
+    Fit(String),
     /// The requested gait parameters are not a valid burst-and-coast gait.
     #[error("gait: {0}")]
     InvalidGait(String),

@@ -3,7 +3,8 @@
 //! A [`Database`] (loaded from a folder or the built-in [`surrogate::paper`]) gives interpolated bursts
 //! (paper Eqs. 7–8) and a coast; [`assemble`] joins trimmed phases into a repeated gait (Eqs. 9–11);
 //! [`optimize`] finds the cheapest and the worst burst-and-coast gait at target speeds and the optimal
-//! continuous gait (Eq. 12). SI units throughout, amplitudes in body lengths.
+//! continuous gait (Eq. 12); [`fit`] fits the paper's Fig. 5 laws to a database's burst time series. SI
+//! units throughout, amplitudes in body lengths.
 
 pub mod assembly;
 pub mod body;
@@ -13,6 +14,7 @@ pub mod coast;
 pub mod continuous;
 pub mod database;
 pub mod error;
+pub mod fit;
 pub mod interpolate;
 pub mod kinematics;
 mod neldermead;
