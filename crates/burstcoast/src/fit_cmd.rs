@@ -1,8 +1,19 @@
 //! `burstcoast database fit`: the paper's Fig. 5 fits on a database's burst time series.
+//!
+//! Computes everything first ([`gait::fit::fit_database`]), then stages `fit.json`, `fit_cases.csv`,
+//! `fit_series.csv` and the Fig. 5 plots (PNG + SVG) and moves them into place together, then prints a
+//! one-line JSON summary. A database without burst time series is refused before anything is written.
 
-use anyhow::{Result, bail};
+use anyhow::{Result, anyhow};
 use clap::Args;
+use gait::Database;
+use gait::fit::{Fig5, TimeScale, fit_database};
+use serde_json::json;
 use std::path::PathBuf;
+
+use crate::plot;
+use crate::plot_fit::fit_figures;
+use crate::staged::Staged;
 
 /// Arguments of `database fit`.
 #[derive(Args)]
@@ -14,7 +25,134 @@ pub struct FitArgs {
     pub out: Option<PathBuf>,
 }
 
+/// A number in shortest round-trip form, in exponent notation when very small or large.
+fn number(v: f64) -> String {
+    if v == 0.0 || (1e-3..1e6).contains(&v.abs()) {
+        v.to_string()
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A CSV cell: [`number`], empty when absent.
+fn cell(v: Option<f64>) -> String {
+    v.map(number).unwrap_or_default()
+}
+
+/// `fit_cases.csv`: one row per burst of the grid.
+fn cases_csv(fit: &Fig5) -> String {
+    let (power, force) = if fit.dimension == 2 {
+        ("W/m", "N/m")
+    } else {
+        ("W", "N")
+    };
+    let mut text = format!(
+        "frequency [Hz],alpha [1],amplitude [L],terminal_velocity [m/s],terminal_power [{power}],\
+         terminal_thrust [{force}],series_samples [1],t_star_end [1],power_coefficient [1],\
+         reynolds_terminal [1],swimming_number [1],reynolds_wave [1],thrust_star [1],power_star [1],\
+         power_rms [1],power_rms_late [1],energy_ratio [1]\n"
+    );
+    for c in &fit.cases {
+        let row = [
+            Some(c.frequency),
+            Some(c.alpha),
+            Some(c.amplitude),
+            Some(c.terminal_velocity),
+            Some(c.terminal_power),
+            c.terminal_thrust,
+            Some(c.series_samples as f64),
+            c.t_star_end,
+            Some(c.power_coefficient),
+            Some(c.reynolds_terminal),
+            Some(c.swimming_number),
+            Some(c.reynolds_wave),
+            c.thrust_star,
+            Some(c.power_star),
+            c.power_rms,
+            c.power_rms_late,
+            c.energy_ratio,
+        ];
+        text += &row.map(cell).join(",");
+        text.push('\n');
+    }
+    text
+}
+
+/// `fit_series.csv`: every normalised sample on every time scale.
+fn series_csv(fit: &Fig5) -> String {
+    let scales: Vec<String> = TimeScale::ALL
+        .iter()
+        .map(|s| format!("{} [1]", s.name()))
+        .collect();
+    let mut text = format!(
+        "frequency [Hz],alpha [1],time [s],{},U_over_U_T [1],P_over_P_T [1]\n",
+        scales.join(",")
+    );
+    for c in &fit.curves {
+        for s in &c.samples {
+            let scaled: Vec<String> = s.scaled.iter().map(|&v| number(v)).collect();
+            text += &format!(
+                "{},{},{},{},{},{}\n",
+                c.entry.frequency,
+                c.entry.alpha,
+                number(s.time),
+                scaled.join(","),
+                number(s.velocity),
+                number(s.power)
+            );
+        }
+    }
+    text
+}
+
 /// Fits and writes the Fig. 5 analogues.
 pub fn run(args: &FitArgs) -> Result<()> {
-    bail!("database fit {}: not built yet", args.database.display())
+    let dir = &args.database;
+    let db = Database::load(dir).map_err(|e| anyhow!("database {}: {e}", dir.display()))?;
+    let fit = fit_database(&db).map_err(|e| anyhow!("database {}: {e}", dir.display()))?;
+    let out = args.out.clone().unwrap_or_else(|| dir.join("fit"));
+    let text =
+        serde_json::to_string_pretty(&fit).map_err(|e| anyhow!("cannot encode JSON: {e}"))?;
+    let figures = fit_figures(&fit);
+    let svgs = figures
+        .iter()
+        .map(|(_, f)| plot::svg(f))
+        .collect::<Result<Vec<_>>>()?;
+    let mut staged = Staged::new(&out)?;
+    staged.write("fit.json", (text + "\n").as_bytes())?;
+    staged.write("fit_cases.csv", cases_csv(&fit).as_bytes())?;
+    staged.write("fit_series.csv", series_csv(&fit).as_bytes())?;
+    for ((name, figure), svg) in figures.iter().zip(&svgs) {
+        let png = staged.temp_path(&format!("{name}.png"));
+        plot::write_png(figure, &png)?;
+        staged.write(&format!("{name}.svg"), svg.as_bytes())?;
+    }
+    let written = staged.commit()?;
+    eprintln!("wrote {} files to {}", written.len(), out.display());
+    if fit.cases.iter().all(|c| c.thrust_star.is_none()) {
+        eprintln!("no terminal thrust in the bursts table: the T*_T map (fig5f) is not drawn");
+    }
+    let spreads: serde_json::Map<String, serde_json::Value> = fit
+        .time_scales
+        .iter()
+        .map(|t| (t.scale.to_string(), json!(t.fit.rms_residual)))
+        .collect();
+    let summary = json!({
+        "database": fit.database,
+        "dimension": fit.dimension,
+        "bursts": fit.bursts,
+        "bursts_with_series": fit.bursts_with_series,
+        "a": fit.velocity.rate,
+        "r_squared": fit.velocity.r_squared,
+        "best_time_scale": fit.best_time_scale,
+        "spread": spreads,
+        "power_rms_late": fit.constant_power.rms_late,
+        "k": fit.reynolds_swimming.exponent,
+        "c": fit.reynolds_swimming.prefactor,
+        "re_sw_r_squared": fit.reynolds_swimming.r_squared,
+        "power_coefficient_mean": fit.power_coefficient.mean,
+        "out": out.display().to_string(),
+    });
+    println!("{summary}");
+    Ok(())
 }

@@ -9,6 +9,7 @@ mod gait_cmd;
 mod gait_report;
 mod output;
 mod plot;
+mod plot_fit;
 mod plot_gait;
 mod progress;
 mod run_cmd;

@@ -21,6 +21,8 @@ pub enum Style {
     CircleLine,
     /// Triangles joined by a line.
     TriangleLine,
+    /// Circles only (a scatter plot).
+    Circles,
 }
 
 /// One labelled data series.
@@ -87,7 +89,8 @@ pub fn svg(figure: &Figure) -> Result<String> {
     Ok(text)
 }
 
-/// Axis range with margins of `below` and `above` times the span; a flat range is widened around its value.
+/// Axis range with margins of `below` and `above` times the span; a flat range (equal ends, or ends that
+/// differ only by round-off) is widened around its value.
 fn padded(values: impl Iterator<Item = f64>, below: f64, above: f64) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
@@ -97,7 +100,7 @@ fn padded(values: impl Iterator<Item = f64>, below: f64, above: f64) -> (f64, f6
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let span = if hi > lo {
+    let span = if hi - lo > 1e-9 * lo.abs().max(hi.abs()) {
         hi - lo
     } else {
         lo.abs().max(1.0) * 0.1
@@ -130,6 +133,17 @@ fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> Res
         .map_err(err)?;
     for s in &figure.series {
         let color = s.color;
+        if s.style == Style::Circles {
+            let drawn = chart
+                .draw_series(s.points.iter().map(|&p| Circle::new(p, 5, color.filled())))
+                .map_err(err)?;
+            if !s.label.is_empty() {
+                drawn
+                    .label(s.label.as_str())
+                    .legend(move |(x, y)| Circle::new((x + 12, y), 5, color.filled()));
+            }
+            continue;
+        }
         let drawn = chart
             .draw_series(LineSeries::new(
                 s.points.iter().copied(),
@@ -143,7 +157,7 @@ fn draw<B: DrawingBackend>(root: &DrawingArea<B, Shift>, figure: &Figure) -> Res
             });
         }
         match s.style {
-            Style::Line => {}
+            Style::Line | Style::Circles => {}
             Style::CircleLine => {
                 chart
                     .draw_series(s.points.iter().map(|&p| Circle::new(p, 5, color.filled())))

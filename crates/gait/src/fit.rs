@@ -132,7 +132,7 @@ pub fn fit_exponential_rate(points: &[(f64, f64)]) -> Result<ExponentialFit, Gai
     let n = points.len() as f64;
     let mean = points.iter().map(|p| p.1).sum::<f64>() / n;
     let ss_tot: f64 = points.iter().map(|p| (p.1 - mean).powi(2)).sum();
-    if !(ss_tot > 0.0) {
+    if ss_tot <= 0.0 {
         return Err(GaitError::Fit(
             "the normalised velocities do not vary: nothing to fit".into(),
         ));
@@ -174,7 +174,7 @@ pub fn fit_exponential_rate(points: &[(f64, f64)]) -> Result<ExponentialFit, Gai
             g1 += r * dr;
             g2 += dr * dr + r * x * x * e;
         }
-        if !(g2 > 0.0) {
+        if !(g2.is_finite() && g2 > 0.0) {
             break;
         }
         let next = a - g1 / g2;
@@ -188,7 +188,7 @@ pub fn fit_exponential_rate(points: &[(f64, f64)]) -> Result<ExponentialFit, Gai
         }
     }
     let mut ss = ss_res(a);
-    if !(ss <= golden_ss) {
+    if !(ss.is_finite() && ss <= golden_ss) {
         (a, ss) = (ln_a.exp(), golden_ss);
     }
     Ok(ExponentialFit {
@@ -235,7 +235,7 @@ pub fn fit_power_law(points: &[(f64, f64)]) -> Result<PowerLawFit, GaitError> {
     let my = logs.iter().map(|p| p.1).sum::<f64>() / n;
     let sxx: f64 = logs.iter().map(|p| (p.0 - mx).powi(2)).sum();
     let sxy: f64 = logs.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    if !(sxx > 0.0) {
+    if sxx <= 0.0 {
         return Err(GaitError::Fit(
             "a power-law fit needs at least 2 distinct abscissae".into(),
         ));
