@@ -11,6 +11,7 @@ use gait::database::{
     BurstEntry, BurstFit, BurstSample, CoastSample, FishModel, GlideDrag, Manifest, SCHEMA_VERSION,
     TableFiles,
 };
+use gait::fit::{TimeScale, fit_exponential_rate};
 
 use crate::database_build::entry_dir;
 use crate::output::write_atomic;
@@ -86,7 +87,9 @@ fn burst_series(dir: &Path, frequency: f64, alpha: f64) -> Result<Vec<BurstSampl
     let u = s.column("speed_filtered_m_s")?;
     let p = s.column("power_filtered_W_m")?;
     let th = s.column("thrust_filtered_N_m")?;
-    let end = *t.last().ok_or_else(|| anyhow!("{}: no samples", dir.display()))?;
+    let end = *t
+        .last()
+        .ok_or_else(|| anyhow!("{}: no samples", dir.display()))?;
     let dt = 1.0 / (SERIES_PER_CYCLE * frequency);
     let n = (end / dt + 1e-9).floor() as usize;
     Ok((0..=n)
@@ -113,7 +116,10 @@ fn coast_table(dir: &Path, release: f64) -> Result<Vec<CoastSample>> {
     let x = s.column("distance_m")?;
     let k0 = t.partition_point(|&v| v < release);
     if k0 >= t.len() {
-        bail!("{}: the coast has no samples after its release", dir.display());
+        bail!(
+            "{}: the coast has no samples after its release",
+            dir.display()
+        );
     }
     let x0 = interpolate(&t, &x, release);
     let mut out: Vec<CoastSample> = Vec::new();
@@ -142,31 +148,22 @@ fn coast_table(dir: &Path, release: f64) -> Result<Vec<CoastSample>> {
 }
 
 /// Least-squares rate coefficient a of U/U_T = 1 − exp(−a t f sqrt(A/L)) over every series sample.
-fn rate_coefficient(bursts: &[BurstEntry], series: &[BurstSample]) -> f64 {
-    let residual = |a: f64| -> f64 {
-        series
-            .iter()
-            .filter_map(|s| {
-                let b = bursts
-                    .iter()
-                    .find(|b| b.frequency == s.frequency && b.alpha == s.alpha)?;
-                let ts = s.time * s.frequency * b.amplitude.sqrt();
-                let r = s.velocity / b.terminal_velocity - (1.0 - (-a * ts).exp());
-                Some(r * r)
-            })
-            .sum()
-    };
-    let (mut lo, mut hi) = (1e-3_f64, 1e3_f64);
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..200 {
-        let (m1, m2) = (hi - g * (hi - lo), lo + g * (hi - lo));
-        if residual(m1) < residual(m2) {
-            hi = m2;
-        } else {
-            lo = m1;
-        }
-    }
-    0.5 * (lo + hi)
+fn rate_coefficient(bursts: &[BurstEntry], series: &[BurstSample], length: f64) -> Result<f64> {
+    let points: Vec<(f64, f64)> = series
+        .iter()
+        .filter_map(|s| {
+            let b = bursts
+                .iter()
+                .find(|b| b.frequency == s.frequency && b.alpha == s.alpha)?;
+            Some((
+                TimeScale::PaperStar.of(s.time, b, length),
+                s.velocity / b.terminal_velocity,
+            ))
+        })
+        .collect();
+    let fit =
+        fit_exponential_rate(&points).map_err(|e| anyhow!("burst_fit.rate_coefficient: {e}"))?;
+    Ok(fit.rate)
 }
 
 /// Assembles the database of `sweep` in `dir` from its finished entries; returns a summary.
@@ -201,7 +198,7 @@ pub fn assemble(sweep: &Sweep, dir: &Path) -> Result<serde_json::Value> {
         }
     }
     let coast = coast_table(&entry_dir(dir, Entry::Coast), sweep.coast.hold)?;
-    let a = rate_coefficient(&bursts, &series);
+    let a = rate_coefficient(&bursts, &series, sweep.fish.length)?;
     let w = &sweep.window;
     let manifest = Manifest {
         schema_version: SCHEMA_VERSION,
@@ -254,7 +251,12 @@ pub fn assemble(sweep: &Sweep, dir: &Path) -> Result<serde_json::Value> {
     };
     let db = Database::new(manifest, bursts, coast, glide)
         .and_then(|db| db.with_series(series))
-        .map_err(|e| anyhow!("{}: the simulations do not make a valid database: {e}", dir.display()))?;
+        .map_err(|e| {
+            anyhow!(
+                "{}: the simulations do not make a valid database: {e}",
+                dir.display()
+            )
+        })?;
     let files = db.to_files().map_err(|e| anyhow!("{e}"))?;
     let (manifest, tables): (Vec<_>, Vec<_>) = files
         .into_iter()

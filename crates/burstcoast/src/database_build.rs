@@ -19,9 +19,9 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use crate::output::write_atomic;
+use crate::sweep::{Entry, Sweep};
 use crate::swim_case::SwimCase;
 use crate::swim_cmd::{Run, run_case};
-use crate::sweep::{Entry, Sweep};
 
 /// File name of the sweep copy inside a database folder.
 pub const SWEEP_FILE: &str = "sweep.toml";
@@ -105,8 +105,7 @@ impl State {
 
 /// SHA-256 (hex) of a file's bytes.
 pub fn sha256_file(path: &Path) -> Result<String> {
-    let bytes =
-        std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read", path.display()))?;
     Ok(Sha256::digest(&bytes)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -283,12 +282,14 @@ impl Build<'_> {
             _ => {}
         }
         let case_file = dir.join("case.toml");
-        if case_file.exists() && SwimCase::load(&case_file).map(|c| c.hash()).ok() != Some(case.hash())
+        if case_file.exists()
+            && SwimCase::load(&case_file).map(|c| c.hash()).ok() != Some(case.hash())
         {
             std::fs::remove_dir_all(&dir)
                 .with_context(|| format!("cannot remove {}", dir.display()))?;
         }
-        std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+        std::fs::create_dir_all(&dir)
+            .with_context(|| format!("cannot create {}", dir.display()))?;
         let Some(_mark) = Mark::take(&dir)? else {
             self.log(&format!("{name}: skipped, being run by another build"));
             return Ok(false);
@@ -297,7 +298,11 @@ impl Build<'_> {
         let text = toml::to_string(case).map_err(|e| anyhow!("entry {name}: {e}"))?;
         write_atomic(
             &case_file,
-            format!("# entry {name} of database {}\n{text}", self.sweep.database.name).as_bytes(),
+            format!(
+                "# entry {name} of database {}\n{text}",
+                self.sweep.database.name
+            )
+            .as_bytes(),
         )?;
         let started = Instant::now();
         let label = format!("{name:<18}");
@@ -325,7 +330,10 @@ impl Build<'_> {
                     &dir.join("done.json"),
                     (serde_json::to_string_pretty(&done)? + "\n").as_bytes(),
                 )?;
-                let mut n = self.finished.lock().map_err(|_| anyhow!("a build thread panicked"))?;
+                let mut n = self
+                    .finished
+                    .lock()
+                    .map_err(|_| anyhow!("a build thread panicked"))?;
                 *n += 1;
                 self.overall.inc(1);
                 self.log(&format!(
@@ -534,7 +542,10 @@ pub fn status(args: &StatusArgs) -> Result<()> {
             Entry::Coast => None,
             _ => Some(sweep.case(e).hash()),
         };
-        rows.push((e.name(), state(&entry_dir(&args.dir, e), expected.as_deref())));
+        rows.push((
+            e.name(),
+            state(&entry_dir(&args.dir, e), expected.as_deref()),
+        ));
     }
     let assembled = args.dir.join(gait::database::MANIFEST).exists();
     let count = |w: &str| rows.iter().filter(|(_, s)| s.word() == w).count();
@@ -553,11 +564,17 @@ pub fn status(args: &StatusArgs) -> Result<()> {
                 v
             })
             .collect();
-        let counts: serde_json::Map<String, serde_json::Value> =
-            ["done", "running", "failed", "interrupted", "corrupt", "missing"]
-                .iter()
-                .map(|w| (w.to_string(), serde_json::json!(count(w))))
-                .collect();
+        let counts: serde_json::Map<String, serde_json::Value> = [
+            "done",
+            "running",
+            "failed",
+            "interrupted",
+            "corrupt",
+            "missing",
+        ]
+        .iter()
+        .map(|w| (w.to_string(), serde_json::json!(count(w))))
+        .collect();
         println!(
             "{}",
             serde_json::json!({

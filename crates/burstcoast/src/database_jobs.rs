@@ -71,7 +71,8 @@ pub fn jobs(args: &JobsArgs) -> Result<()> {
         write_atomic(&args.out.join(SWEEP_FILE), text.as_bytes())?;
     }
     let slurm = args.out.join("slurm");
-    std::fs::create_dir_all(&slurm).with_context(|| format!("cannot create {}", slurm.display()))?;
+    std::fs::create_dir_all(&slurm)
+        .with_context(|| format!("cannot create {}", slurm.display()))?;
     let entries: Vec<String> = sweep
         .entries()
         .into_iter()
@@ -150,14 +151,20 @@ pub fn jobs(args: &JobsArgs) -> Result<()> {
 /// Copies folder `from` to `to` (files and sub-folders).
 fn copy_tree(from: &Path, to: &Path) -> Result<()> {
     std::fs::create_dir_all(to).with_context(|| format!("cannot create {}", to.display()))?;
-    for item in std::fs::read_dir(from).with_context(|| format!("cannot read {}", from.display()))? {
+    for item in
+        std::fs::read_dir(from).with_context(|| format!("cannot read {}", from.display()))?
+    {
         let item = item?;
         let target = to.join(item.file_name());
         if item.file_type()?.is_dir() {
             copy_tree(&item.path(), &target)?;
         } else {
             std::fs::copy(item.path(), &target).with_context(|| {
-                format!("cannot copy {} to {}", item.path().display(), target.display())
+                format!(
+                    "cannot copy {} to {}",
+                    item.path().display(),
+                    target.display()
+                )
             })?;
         }
     }

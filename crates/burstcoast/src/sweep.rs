@@ -218,7 +218,11 @@ impl Sweep {
             }
         };
         positive(self.tows.travel, "tows.travel", "a distance > 0 in L")?;
-        positive(self.burst.max_cycles, "burst.max_cycles", "a number of cycles > 0")?;
+        positive(
+            self.burst.max_cycles,
+            "burst.max_cycles",
+            "a number of cycles > 0",
+        )?;
         positive(
             self.burst.terminal_tolerance,
             "burst.terminal_tolerance",

@@ -120,12 +120,7 @@ pub(crate) fn run_case(run: &Run) -> Result<Option<serde_json::Value>> {
     }
     let f = case.kinematics.frequency;
     let limit = case.run.vorticity_limit.unwrap_or(20.0 * f);
-    let progress = Progress::in_group(
-        run.group,
-        run.label,
-        swimmer.last().time,
-        case.run.duration,
-    );
+    let progress = Progress::in_group(run.group, run.label, swimmer.last().time, case.run.duration);
     let mut next_checkpoint = due(swimmer.last().time, case.run.checkpoint_interval) + 1;
     let mut next_picture = if samples.len() > 1 {
         due(swimmer.last().time, case.run.picture_interval) + 1

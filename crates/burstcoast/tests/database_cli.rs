@@ -1,0 +1,366 @@
+//! `burstcoast database`: a coarse sweep builds and feeds the optimiser and the fits; a build killed
+//! twice at random moments ends byte-identical to an unbroken one; a corrupted entry is detected and
+//! rebuilt; SLURM scripts and merging of partial builds; bad sweeps are refused in one line.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// A fresh, empty scratch folder for test `name` under Cargo's target temporary directory.
+fn scratch(name: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Copies folder `from` to `to` recursively.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let target = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &target);
+        } else {
+            std::fs::copy(e.path(), target).unwrap();
+        }
+    }
+}
+
+fn sweep() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/sweep-ci.toml")
+}
+
+fn burstcoast(args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_burstcoast"));
+    c.args(args);
+    c
+}
+
+fn ok(out: Output) -> String {
+    assert!(
+        out.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn build(dir: &Path, extra: &[&str]) -> Output {
+    let s = sweep();
+    let mut args = vec![
+        "database",
+        "build",
+        s.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    burstcoast(&args).output().unwrap()
+}
+
+/// The files that make the database and the results of every entry, by relative path.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    for name in [
+        "manifest.json",
+        "bursts.csv",
+        "burst_series.csv",
+        "coast.csv",
+        "glide_drag.csv",
+    ] {
+        out.push((name.to_string(), std::fs::read(dir.join(name)).unwrap()));
+    }
+    let mut entries: Vec<_> = std::fs::read_dir(dir.join("cases"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    entries.sort();
+    for e in entries {
+        for f in ["samples.csv", "summary.json", "case.toml"] {
+            let p = dir.join("cases").join(&e).join(f);
+            out.push((format!("{e}/{f}"), std::fs::read(&p).unwrap()));
+        }
+    }
+    out
+}
+
+/// One unbroken build shared by the tests, with its wall time.
+fn reference() -> &'static (PathBuf, Duration) {
+    static REF: OnceLock<(PathBuf, Duration)> = OnceLock::new();
+    REF.get_or_init(|| {
+        let dir = scratch("database-reference").join("db");
+        let start = Instant::now();
+        ok(build(&dir, &["--jobs", "2"]));
+        (dir, start.elapsed())
+    })
+}
+
+fn assert_same(a: &Path, b: &Path) {
+    let (x, y) = (contents(a), contents(b));
+    assert_eq!(x.len(), y.len());
+    for ((n1, c1), (n2, c2)) in x.iter().zip(&y) {
+        assert_eq!(n1, n2);
+        assert!(
+            c1 == c2,
+            "{n1} differs between {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+#[test]
+fn a_coarse_sweep_builds_and_feeds_the_fits_and_the_optimiser() {
+    let (dir, _) = reference();
+    let status: serde_json::Value = serde_json::from_str(&ok(burstcoast(&[
+        "database",
+        "status",
+        dir.to_str().unwrap(),
+        "--json",
+    ])
+    .output()
+    .unwrap()))
+    .unwrap();
+    assert_eq!(status["counts"]["done"], 7, "{status}");
+    assert_eq!(status["assembled"], true);
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["schema_version"], 2);
+    assert_eq!(manifest["fish"]["dimension"], 2);
+    let a = manifest["burst_fit"]["rate_coefficient"].as_f64().unwrap();
+    assert!(a > 0.0 && a.is_finite(), "{a}");
+    let bursts = std::fs::read_to_string(dir.join("bursts.csv")).unwrap();
+    assert!(bursts.starts_with(
+        "frequency [Hz],alpha [1],amplitude [L],terminal_velocity [m/s],terminal_power [W/m]"
+    ));
+    assert_eq!(bursts.lines().count(), 5);
+    let coast = std::fs::read_to_string(dir.join("coast.csv")).unwrap();
+    let fastest = bursts
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(3).unwrap().parse::<f64>().unwrap())
+        .fold(0.0, f64::max);
+    let start: f64 = coast
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        start > fastest,
+        "coast starts at {start}, fastest burst {fastest}"
+    );
+    let fit_out = dir.parent().unwrap().join("fit");
+    let fit: serde_json::Value = serde_json::from_str(
+        ok(burstcoast(&[
+            "database",
+            "fit",
+            dir.to_str().unwrap(),
+            "--out",
+            fit_out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap())
+        .trim(),
+    )
+    .unwrap();
+    assert!(fit.is_object(), "{fit}");
+    let slowest: f64 = coast
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let speed = format!("{:.3}", 0.5 * (slowest + fastest) / 0.02);
+    let opt: serde_json::Value = serde_json::from_str(&ok(burstcoast(&[
+        "gait",
+        "optimize",
+        "--database",
+        dir.to_str().unwrap(),
+        "--speeds",
+        &speed,
+        "--json",
+    ])
+    .output()
+    .unwrap()))
+    .unwrap();
+    assert!(
+        opt["speeds"][0]["burst_coast"]["cot"].as_f64().unwrap() > 0.0,
+        "{opt}"
+    );
+}
+
+#[test]
+fn a_build_killed_twice_at_random_moments_ends_identical_to_an_unbroken_one() {
+    let (reference, wall) = reference();
+    let dir = scratch("database-killed").join("db");
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos();
+    for k in 0..2u32 {
+        let fraction = 0.15 + 0.6 * f64::from((nanos >> (8 * k)) % 256) / 255.0;
+        let s = sweep();
+        let mut child = burstcoast(&[
+            "database",
+            "build",
+            s.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+            "--jobs",
+            "2",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+        std::thread::sleep(wall.mul_f64(fraction * 0.5));
+        child.kill().unwrap();
+        child.wait().unwrap();
+    }
+    ok(build(&dir, &["--jobs", "2"]));
+    assert_same(reference, &dir);
+}
+
+#[test]
+fn a_corrupted_entry_is_detected_and_rebuilt() {
+    let (reference, _) = reference();
+    let root = scratch("database-corrupt");
+    let dir = root.join("db");
+    copy_dir(reference, &dir);
+    let summary = dir.join("cases/burst-f8-a0.08/summary.json");
+    let text = std::fs::read_to_string(&summary).unwrap();
+    std::fs::write(&summary, text.replace("\"alpha\": 0.08", "\"alpha\": 0.09")).unwrap();
+    std::fs::write(dir.join("cases/tow-01/samples.csv"), "half a fi").unwrap();
+    let status = ok(burstcoast(&["database", "status", dir.to_str().unwrap()])
+        .output()
+        .unwrap());
+    assert!(
+        status.contains("burst-f8-a0.08") && status.contains("corrupt"),
+        "{status}"
+    );
+    assert!(status.contains("2 corrupt"), "{status}");
+    ok(build(&dir, &[]));
+    assert_same(reference, &dir);
+}
+
+#[test]
+fn partial_builds_on_two_machines_merge_into_the_full_database() {
+    let (reference, _) = reference();
+    let root = scratch("database-merge");
+    let (one, two, merged) = (root.join("one"), root.join("two"), root.join("merged"));
+    for e in ["burst-f12-a0.14", "burst-f12-a0.08", "tow-00"] {
+        ok(build(&one, &["--case", e]));
+    }
+    for e in ["burst-f8-a0.14", "burst-f8-a0.08", "tow-01"] {
+        ok(build(&two, &["--case", e]));
+    }
+    let out = burstcoast(&[
+        "database",
+        "merge",
+        one.to_str().unwrap(),
+        two.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    ok(out.clone());
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("coast"),
+        "the coast is still missing"
+    );
+    ok(build(&merged, &["--case", "coast"]));
+    assert_same(reference, &merged);
+}
+
+#[test]
+fn slurm_scripts_run_one_entry_per_array_task() {
+    let root = scratch("database-slurm");
+    let dir = root.join("db");
+    let s = sweep();
+    let out = ok(burstcoast(&[
+        "database",
+        "jobs",
+        s.to_str().unwrap(),
+        "--slurm",
+        "--out",
+        dir.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap());
+    assert!(out.contains("6 array tasks"), "{out}");
+    let array = std::fs::read_to_string(dir.join("slurm/entries.sbatch")).unwrap();
+    assert!(array.contains("#SBATCH --array=0-5"), "{array}");
+    assert!(array.contains("--case \"$entry\""), "{array}");
+    let list = std::fs::read_to_string(dir.join("slurm/entries.txt")).unwrap();
+    assert_eq!(list.lines().count(), 6);
+    assert!(!list.contains("coast"));
+    let finish = std::fs::read_to_string(dir.join("slurm/finish.sbatch")).unwrap();
+    assert!(finish.contains("database build"), "{finish}");
+    let submit = std::fs::read_to_string(dir.join("slurm/submit.sh")).unwrap();
+    assert!(submit.contains("--dependency=afterany"), "{submit}");
+    let status = ok(burstcoast(&["database", "status", dir.to_str().unwrap()])
+        .output()
+        .unwrap());
+    assert!(status.contains("7 missing"), "{status}");
+}
+
+#[test]
+fn bad_sweeps_are_refused_in_one_line_and_nothing_is_written() {
+    let root = scratch("database-bad");
+    let text = std::fs::read_to_string(sweep()).unwrap();
+    for (from, to, field) in [
+        (
+            "frequencies = [8.0, 12.0]",
+            "frequencies = [8.0, -12.0]",
+            "grid.frequencies[1]",
+        ),
+        (
+            "alphas = [0.08, 0.14]",
+            "alphas = [0.14, 0.08]",
+            "grid.alphas",
+        ),
+        ("max_cycles = 2", "max_cycles = 0", "burst.max_cycles"),
+        ("travel = 1.0", "travel = 1.0\nspeed = 3", "tows.speed"),
+        (
+            "cells_per_length = 52",
+            "cells_per_length = 20",
+            "window.cells_per_length",
+        ),
+        (
+            "[coast]",
+            "[coast]\nspeed_factor = 0.9",
+            "coast.speed_factor",
+        ),
+    ] {
+        let bad = root.join("bad.toml");
+        std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();
+        let out_dir = root.join("out");
+        let out = burstcoast(&[
+            "database",
+            "build",
+            bad.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(field), "expected {field} in: {err}");
+        assert!(!out_dir.exists(), "{field}: something was written");
+    }
+}
