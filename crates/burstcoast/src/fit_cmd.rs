@@ -9,9 +9,9 @@ use clap::Args;
 use gait::Database;
 use gait::fit::{Fig5, TimeScale, fit_database};
 use serde_json::json;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use crate::plot;
+use crate::plot::{self, Figure};
 use crate::plot_fit::fit_figures;
 use crate::staged::Staged;
 
@@ -105,39 +105,58 @@ fn series_csv(fit: &Fig5) -> String {
     text
 }
 
-/// Fits and writes the Fig. 5 analogues.
-pub fn run(args: &FitArgs) -> Result<()> {
-    let dir = &args.database;
-    let db = Database::load(dir).map_err(|e| anyhow!("database {}: {e}", dir.display()))?;
-    let fit = fit_database(&db).map_err(|e| anyhow!("database {}: {e}", dir.display()))?;
-    let out = args.out.clone().unwrap_or_else(|| dir.join("fit"));
-    let text =
-        serde_json::to_string_pretty(&fit).map_err(|e| anyhow!("cannot encode JSON: {e}"))?;
-    let figures = fit_figures(&fit);
-    let svgs = figures
-        .iter()
-        .map(|(_, f)| plot::svg(f))
-        .collect::<Result<Vec<_>>>()?;
-    let mut staged = Staged::new(&out)?;
-    staged.write("fit.json", (text + "\n").as_bytes())?;
-    staged.write("fit_cases.csv", cases_csv(&fit).as_bytes())?;
-    staged.write("fit_series.csv", series_csv(&fit).as_bytes())?;
-    for ((name, figure), svg) in figures.iter().zip(&svgs) {
-        let png = staged.temp_path(&format!("{name}.png"));
-        plot::write_png(figure, &png)?;
-        staged.write(&format!("{name}.svg"), svg.as_bytes())?;
+/// The files `database fit` writes for one fit, rendered in memory; the PNGs are drawn when written.
+pub(crate) struct FitFiles {
+    json: String,
+    cases: String,
+    series: String,
+    /// The Fig. 5 panels: file stem, figure and its SVG text.
+    pub(crate) figures: Vec<(String, Figure, String)>,
+}
+
+impl FitFiles {
+    /// Renders `fit.json`, the two tables and every panel of `fit`.
+    pub(crate) fn render(fit: &Fig5) -> Result<Self> {
+        let json =
+            serde_json::to_string_pretty(fit).map_err(|e| anyhow!("cannot encode JSON: {e}"))?;
+        let figures = fit_figures(fit)
+            .into_iter()
+            .map(|(name, figure)| {
+                let svg = plot::svg(&figure)?;
+                Ok((name, figure, svg))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            json: json + "\n",
+            cases: cases_csv(fit),
+            series: series_csv(fit),
+            figures,
+        })
     }
-    let written = staged.commit()?;
-    eprintln!("wrote {} files to {}", written.len(), out.display());
-    if fit.cases.iter().all(|c| c.thrust_star.is_none()) {
-        eprintln!("no terminal thrust in the bursts table: the T*_T map (fig5f) is not drawn");
+
+    /// Stages every file in `out` and moves them into place together; returns how many were written.
+    pub(crate) fn write(&self, out: &Path) -> Result<usize> {
+        let mut staged = Staged::new(out)?;
+        staged.write("fit.json", self.json.as_bytes())?;
+        staged.write("fit_cases.csv", self.cases.as_bytes())?;
+        staged.write("fit_series.csv", self.series.as_bytes())?;
+        for (name, figure, svg) in &self.figures {
+            let png = staged.temp_path(&format!("{name}.png"));
+            plot::write_png(figure, &png)?;
+            staged.write(&format!("{name}.svg"), svg.as_bytes())?;
+        }
+        Ok(staged.commit()?.len())
     }
+}
+
+/// The one-line JSON summary of a fit written to `out`.
+pub(crate) fn summary(fit: &Fig5, out: &Path) -> serde_json::Value {
     let spreads: serde_json::Map<String, serde_json::Value> = fit
         .time_scales
         .iter()
         .map(|t| (t.scale.to_string(), json!(t.fit.rms_residual)))
         .collect();
-    let summary = json!({
+    json!({
         "database": fit.database,
         "dimension": fit.dimension,
         "bursts": fit.bursts,
@@ -152,7 +171,21 @@ pub fn run(args: &FitArgs) -> Result<()> {
         "re_sw_r_squared": fit.reynolds_swimming.r_squared,
         "power_coefficient_mean": fit.power_coefficient.mean,
         "out": out.display().to_string(),
-    });
-    println!("{summary}");
+    })
+}
+
+/// Fits and writes the Fig. 5 analogues.
+pub fn run(args: &FitArgs) -> Result<()> {
+    let dir = &args.database;
+    let db = Database::load(dir).map_err(|e| anyhow!("database {}: {e}", dir.display()))?;
+    let fit = fit_database(&db).map_err(|e| anyhow!("database {}: {e}", dir.display()))?;
+    let out = args.out.clone().unwrap_or_else(|| dir.join("fit"));
+    let files = FitFiles::render(&fit)?;
+    let written = files.write(&out)?;
+    eprintln!("wrote {written} files to {}", out.display());
+    if fit.cases.iter().all(|c| c.thrust_star.is_none()) {
+        eprintln!("no terminal thrust in the bursts table: the T*_T map (fig5f) is not drawn");
+    }
+    println!("{}", summary(&fit, &out));
     Ok(())
 }

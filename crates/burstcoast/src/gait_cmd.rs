@@ -124,7 +124,7 @@ pub fn run(args: GaitArgs) -> Result<()> {
 }
 
 /// Loads `paper` or a database folder; errors name the database.
-fn load(name: &str) -> Result<Database> {
+pub(crate) fn load(name: &str) -> Result<Database> {
     let db = if name == "paper" {
         gait::surrogate::paper()
     } else {
@@ -134,7 +134,7 @@ fn load(name: &str) -> Result<Database> {
 }
 
 /// Refuses non-positive or non-finite target speeds.
-fn check_speeds(speeds: &[f64]) -> Result<()> {
+pub(crate) fn check_speeds(speeds: &[f64]) -> Result<()> {
     if let Some(bad) = speeds.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
         bail!("--speeds: {bad} is not a positive speed in L/s");
     }
@@ -144,6 +144,99 @@ fn check_speeds(speeds: &[f64]) -> Result<()> {
 /// Pretty JSON of a report.
 fn json(value: &impl Serialize) -> Result<String> {
     serde_json::to_string_pretty(value).map_err(|e| anyhow!("cannot encode JSON: {e}"))
+}
+
+/// The printed form of optimisation results on `db`: speeds in L/s.
+pub(crate) fn optimize_report(db: &Database, results: &[SpeedOptimum]) -> OptimizeReport {
+    let length = db.fish().length_m;
+    OptimizeReport {
+        database: db.name().to_string(),
+        speeds: results
+            .iter()
+            .map(|r| SpeedReport {
+                target: r.target / length,
+                burst_coast: gait_report(&r.optimal, length),
+                worst: gait_report(&r.worst, length),
+                continuous: ContinuousReport {
+                    f: r.continuous.frequency,
+                    a: r.continuous.amplitude,
+                    cot: r.continuous.cot,
+                },
+            })
+            .collect(),
+    }
+}
+
+/// The line saying which (f, A) box was searched.
+pub(crate) fn search_note(space: &SearchSpace) -> String {
+    format!(
+        "searched f in [{:.1}, {:.1}] Hz by 0.1 Hz and A in [{:.4}, {:.4}] L by 0.0015 L{}",
+        space.frequency.0,
+        space.frequency.1,
+        space.amplitude.0,
+        space.amplitude.1,
+        if space.clipped {
+            " (the paper's 2-18 Hz, 0.02-0.32 L clipped to the database's range)"
+        } else {
+            ""
+        }
+    )
+}
+
+/// The files `gait optimize --out` writes, rendered in memory; the PNGs are drawn when written.
+pub(crate) struct OptimizeFiles {
+    json: String,
+    csv: String,
+    search: String,
+    series: String,
+    /// The Fig. 6–7 panels: file stem, figure and its SVG text.
+    pub(crate) figures: Vec<(&'static str, Figure, String)>,
+}
+
+impl OptimizeFiles {
+    /// Renders the tables and figures of `report`, computed from `results` (not empty) on `db` by
+    /// `method` in the box described by `note`.
+    pub(crate) fn render(
+        db: &Database,
+        report: &OptimizeReport,
+        results: &[SpeedOptimum],
+        method: Method,
+        note: &str,
+    ) -> Result<Self> {
+        let length = db.fish().length_m;
+        let at = nearest(results, 3.0 * length)
+            .ok_or_else(|| anyhow!("no optimised speed to draw the gait figures from"))?;
+        let series = velocity_figure_data(db, at)?;
+        let figures = optimize_figures(report, series.figure)
+            .into_iter()
+            .map(|(name, figure)| {
+                let svg = plot::svg(&figure)?;
+                Ok((name, figure, svg))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            json: json(report)? + "\n",
+            csv: optimize_csv(report),
+            search: format!("database {}\nmethod {method:?}\n{note}\n", db.name()),
+            series: series.csv,
+            figures,
+        })
+    }
+
+    /// Stages every file in `out` and moves them into place together; returns how many were written.
+    pub(crate) fn write(&self, out: &Path) -> Result<usize> {
+        let mut staged = Staged::new(out)?;
+        staged.write("optimal.json", self.json.as_bytes())?;
+        staged.write("optimal.csv", self.csv.as_bytes())?;
+        staged.write("search.txt", self.search.as_bytes())?;
+        staged.write("fig7b_series.csv", self.series.as_bytes())?;
+        for (name, figure, svg) in &self.figures {
+            let png = staged.temp_path(&format!("{name}.png"));
+            plot::write_png(figure, &png)?;
+            staged.write(&format!("{name}.svg"), svg.as_bytes())?;
+        }
+        Ok(staged.commit()?.len())
+    }
 }
 
 /// `gait optimize`: computes everything, then writes the staged outputs, then prints.
@@ -159,77 +252,29 @@ fn optimize(args: OptimizeArgs) -> Result<()> {
     };
     let targets: Vec<f64> = args.speeds.iter().map(|s| s * length).collect();
     let results = gait::optimize(&db, &targets, method).map_err(|e| anyhow!("{e}"))?;
-    let report = OptimizeReport {
-        database: db.name().to_string(),
-        speeds: results
-            .iter()
-            .map(|r| SpeedReport {
-                target: r.target / length,
-                burst_coast: gait_report(&r.optimal, length),
-                worst: gait_report(&r.worst, length),
-                continuous: ContinuousReport {
-                    f: r.continuous.frequency,
-                    a: r.continuous.amplitude,
-                    cot: r.continuous.cot,
-                },
-            })
-            .collect(),
-    };
-    let clip_note = format!(
-        "searched f in [{:.1}, {:.1}] Hz by 0.1 Hz and A in [{:.4}, {:.4}] L by 0.0015 L{}",
-        space.frequency.0,
-        space.frequency.1,
-        space.amplitude.0,
-        space.amplitude.1,
-        if space.clipped {
-            " (the paper's 2-18 Hz, 0.02-0.32 L clipped to the database's range)"
-        } else {
-            ""
-        }
-    );
-    let text = json(&report)?;
+    let report = optimize_report(&db, &results);
+    let clip_note = search_note(&space);
     if let Some(out) = &args.out {
-        let series = velocity_figure_data(&db, nearest(&results, 3.0 * length))?;
-        let figures = optimize_figures(&report, series.figure);
-        let svgs = figures
-            .iter()
-            .map(|(_, f)| plot::svg(f))
-            .collect::<Result<Vec<_>>>()?;
-        let mut staged = Staged::new(out)?;
-        staged.write("optimal.json", (text.clone() + "\n").as_bytes())?;
-        staged.write("optimal.csv", optimize_csv(&report).as_bytes())?;
-        staged.write(
-            "search.txt",
-            format!("database {}\nmethod {:?}\n{clip_note}\n", db.name(), method).as_bytes(),
-        )?;
-        staged.write("fig7b_series.csv", series.csv.as_bytes())?;
-        for ((name, figure), svg) in figures.iter().zip(&svgs) {
-            let png = staged.temp_path(&format!("{name}.png"));
-            plot::write_png(figure, &png)?;
-            staged.write(&format!("{name}.svg"), svg.as_bytes())?;
-        }
-        let written = staged.commit()?;
-        eprintln!("wrote {} files to {}", written.len(), out.display());
+        let files = OptimizeFiles::render(&db, &report, &results, method, &clip_note)?;
+        let written = files.write(out)?;
+        eprintln!("wrote {written} files to {}", out.display());
     }
     eprintln!("{clip_note}");
     if args.json {
-        println!("{text}");
+        println!("{}", json(&report)?);
     } else {
         print_table(&report);
     }
     Ok(())
 }
 
-/// The result whose target is closest to `speed` (m/s).
-fn nearest(results: &[SpeedOptimum], speed: f64) -> &SpeedOptimum {
-    results
-        .iter()
-        .min_by(|a, b| {
-            (a.target - speed)
-                .abs()
-                .total_cmp(&(b.target - speed).abs())
-        })
-        .unwrap_or(&results[0])
+/// The result whose target is closest to `speed` (m/s); `None` when there are none.
+fn nearest(results: &[SpeedOptimum], speed: f64) -> Option<&SpeedOptimum> {
+    results.iter().min_by(|a, b| {
+        (a.target - speed)
+            .abs()
+            .total_cmp(&(b.target - speed).abs())
+    })
 }
 
 /// `gait assemble`: one gait, its summary, time series and figures.
