@@ -15,6 +15,8 @@ mod plot;
 mod plot_fit;
 mod plot_gait;
 mod progress;
+mod report_cmd;
+mod report_html;
 mod run_cmd;
 mod staged;
 mod sweep;
@@ -49,6 +51,8 @@ enum Command {
     Gait(gait_cmd::GaitArgs),
     /// Build, inspect, distribute and fit a database of our own burst, coast and tow simulations.
     Database(database_cmd::DatabaseArgs),
+    /// One self-contained HTML page of a database: contents, Fig. 4 panels, Fig. 5 fits, Figs. 6–7 gaits.
+    Report(report_cmd::ReportArgs),
 }
 
 /// Runs the command. Exit status: 0 success, 1 a validation check failed, 2 an error (printed as one
@@ -61,6 +65,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench_cmd::run(args).map(|()| true),
         Command::Gait(args) => gait_cmd::run(args).map(|()| true),
         Command::Database(args) => database_cmd::run(args).map(|()| true),
+        Command::Report(args) => report_cmd::run(&args).map(|()| true),
     };
     match outcome {
         Ok(true) => ExitCode::SUCCESS,
