@@ -152,14 +152,14 @@ fn panel(dir: &Path, relative: &str) -> Panel {
 }
 
 /// The Fig. 4 panels of the burst entry closest to f = 10 Hz, α = 0.11 and the coast's speed panel.
-fn fig4_part(db: &Database, dir: Option<&Path>) -> Result<Fig4Part> {
+fn fig4_part(db: &Database, dir: Option<&Path>) -> Fig4Part {
     let Some(dir) = dir.filter(|d| d.join(CASES).is_dir()) else {
-        return Ok(Fig4Part {
+        return Fig4Part {
             cases: false,
             entry: None,
             panels: Vec::new(),
             notes: Vec::new(),
-        });
+        };
     };
     let (f0, a0) = FIG4_BURST;
     let distance = |f: f64, a: f64| ((f - f0) / f0).powi(2) + ((a - a0) / a0).powi(2);
@@ -182,11 +182,17 @@ fn fig4_part(db: &Database, dir: Option<&Path>) -> Result<Fig4Part> {
     match &chosen {
         Some((name, ..)) => {
             let plots = format!("{CASES}/{name}/plots");
-            let mut names: Vec<String> = std::fs::read_dir(dir.join(&plots))
-                .with_context(|| format!("cannot list {}", dir.join(&plots).display()))?
-                .filter_map(|e| e.ok()?.file_name().into_string().ok())
-                .filter(|n| n.starts_with("fig4") && n.ends_with(".svg"))
-                .collect();
+            let listing = std::fs::read_dir(dir.join(&plots));
+            let mut names: Vec<String> = match listing {
+                Ok(entries) => entries
+                    .filter_map(|e| e.ok()?.file_name().into_string().ok())
+                    .filter(|n| n.starts_with("fig4") && n.ends_with(".svg"))
+                    .collect(),
+                Err(e) => {
+                    part.notes.push(format!("cannot list {plots}/: {e}"));
+                    Vec::new()
+                }
+            };
             names.sort();
             if names.is_empty() {
                 part.notes
@@ -206,7 +212,7 @@ fn fig4_part(db: &Database, dir: Option<&Path>) -> Result<Fig4Part> {
         part.notes.push(format!("{coast} is missing"));
     }
     part.entry = chosen;
-    Ok(part)
+    part
 }
 
 /// Page sections in order: anchor and heading.
@@ -521,7 +527,7 @@ impl Report<'_> {
                 "a [1]",
                 "R² [1]",
                 "spread (RMS of U/U_T) [1]",
-                "samples",
+                "samples [1]",
             ],
             &rows,
         );
@@ -825,7 +831,7 @@ pub fn run(args: &ReportArgs) -> Result<()> {
         sweep,
         fit: fit_part(&db)?,
         gait: gait_part(&db, &speeds)?,
-        fig4: fig4_part(&db, dir)?,
+        fig4: fig4_part(&db, dir),
     };
     let html = report.html();
     let figures = html.matches("<figure>").count();

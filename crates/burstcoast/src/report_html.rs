@@ -90,9 +90,11 @@ const NAMESPACES: [&str; 2] = [
     " xmlns:xlink=\"http://www.w3.org/1999/xlink\"",
 ];
 
-/// Content refused in an inlined figure: scripts, foreign HTML, external or entity references.
-const REFUSED: [&str; 7] = [
+/// Content refused in an inlined figure: scripts, style sheets that would restyle the page, foreign HTML,
+/// external or entity references.
+const REFUSED: [&str; 8] = [
     "<script",
+    "<style",
     "<foreignobject",
     "<!entity",
     "<!doctype",
@@ -101,6 +103,18 @@ const REFUSED: [&str; 7] = [
     "https:",
 ];
 
+/// Whether `lower` (lower-cased markup) has an event-handler attribute such as ` onload=`.
+fn has_event_handler(lower: &str) -> bool {
+    lower.match_indices("on").any(|(k, _)| {
+        let after_space = lower[..k].ends_with(char::is_whitespace);
+        let rest = &lower[k + 2..];
+        let name = rest
+            .find(|c: char| !c.is_ascii_alphabetic())
+            .unwrap_or(rest.len());
+        after_space && name > 0 && rest[name..].trim_start().starts_with('=')
+    })
+}
+
 /// Where an id is defined or referenced: the text before it and the character after it.
 const ID_USES: [(&str, char); 3] = [(" id=\"", '"'), ("url(#", ')'), ("href=\"#", '"')];
 
@@ -108,7 +122,7 @@ const ID_USES: [(&str, char); 3] = [(" id=\"", '"'), ("url(#", ')'), ("href=\"#"
 /// anything before the element (XML declaration, comments) dropped, namespace declarations removed, and
 /// every double-quoted `id` (with its `url(#…)` and `href="#…"` references) prefixed by `prefix` so that ids of several
 /// figures on one page never clash. Refused, with the reason, when it is not one complete element or
-/// holds a script, foreign content or an external reference.
+/// holds a script, a style sheet, an event handler, foreign content or an external reference.
 pub(crate) fn inline_svg(svg: &str, prefix: &str) -> Result<String, String> {
     let start = svg
         .find("<svg")
@@ -124,6 +138,9 @@ pub(crate) fn inline_svg(svg: &str, prefix: &str) -> Result<String, String> {
     let lower = text.to_ascii_lowercase();
     if let Some(bad) = REFUSED.iter().find(|r| lower.contains(**r)) {
         return Err(format!("it contains `{bad}`"));
+    }
+    if has_event_handler(&lower) {
+        return Err("it contains an event-handler attribute".into());
     }
     let mut ids = BTreeSet::new();
     let mut rest = text.as_str();
@@ -208,6 +225,8 @@ mod tests {
         );
         assert!(inline_svg("<svg><image href=\"https://x/y.png\"/></svg>", "p").is_err());
         assert!(inline_svg("<svg><script>alert(1)</script></svg>", "p").is_err());
+        assert!(inline_svg("<svg onload =\"alert(1)\"></svg>", "p").is_err());
+        assert!(inline_svg("<svg><text>based on x</text></svg>", "p").is_ok());
         assert!(inline_svg("<svg><line/>", "p").is_err());
         assert!(inline_svg("not a figure", "p").is_err());
     }
