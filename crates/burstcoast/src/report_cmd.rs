@@ -182,8 +182,7 @@ fn fig4_part(db: &Database, dir: Option<&Path>) -> Fig4Part {
     match &chosen {
         Some((name, ..)) => {
             let plots = format!("{CASES}/{name}/plots");
-            let listing = std::fs::read_dir(dir.join(&plots));
-            let mut names: Vec<String> = match listing {
+            let mut names: Vec<String> = match std::fs::read_dir(dir.join(&plots)) {
                 Ok(entries) => entries
                     .filter_map(|e| e.ok()?.file_name().into_string().ok())
                     .filter(|n| n.starts_with("fig4") && n.ends_with(".svg"))
@@ -194,7 +193,7 @@ fn fig4_part(db: &Database, dir: Option<&Path>) -> Fig4Part {
                 }
             };
             names.sort();
-            if names.is_empty() {
+            if names.is_empty() && part.notes.is_empty() {
                 part.notes
                     .push(format!("{plots}/ holds no fig4*.svg panel"));
             }
