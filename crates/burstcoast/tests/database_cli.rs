@@ -364,3 +364,39 @@ fn bad_sweeps_are_refused_in_one_line_and_nothing_is_written() {
         assert!(!out_dir.exists(), "{field}: something was written");
     }
 }
+
+#[test]
+fn the_shipped_database_covers_the_paper_grid_and_reports_every_speed() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/2d-64");
+    let bursts = std::fs::read_to_string(data.join("bursts.csv")).unwrap();
+    assert_eq!(bursts.lines().count(), 41, "40 bursts and a header");
+    let out = scratch("database-shipped").join("report");
+    let summary: serde_json::Value = serde_json::from_str(
+        ok(burstcoast(&[
+            "report",
+            data.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap())
+        .trim(),
+    )
+    .unwrap();
+    assert_eq!(summary["fit"], "fitted", "{summary}");
+    assert_eq!(
+        summary["reachable"],
+        serde_json::json!([1.0, 2.0, 3.0, 4.0, 5.0]),
+        "{summary}"
+    );
+    let fit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("fit/fit.json")).unwrap()).unwrap();
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data.join("manifest.json")).unwrap())
+            .unwrap();
+    let (fitted, stored) = (
+        fit["velocity"]["rate"].as_f64().unwrap(),
+        manifest["burst_fit"]["rate_coefficient"].as_f64().unwrap(),
+    );
+    assert!((fitted / stored - 1.0).abs() < 1e-6, "{fitted} vs {stored}");
+}
