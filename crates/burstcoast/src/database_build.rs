@@ -16,6 +16,7 @@ use sha2::{Digest, Sha256};
 use std::io::IsTerminal as _;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use crate::output::write_atomic;
@@ -260,12 +261,33 @@ struct Build<'a> {
     overall: ProgressBar,
     total: usize,
     finished: Mutex<usize>,
+    running: AtomicUsize,
     failures: Mutex<Vec<String>>,
 }
 
-impl Build<'_> {
+/// Counts an entry as running while it lives, shown on the build's progress line.
+struct Running<'a> {
+    build: &'a Build<'a>,
+}
+
+impl<'a> Running<'a> {
+    fn start(build: &'a Build<'a>) -> Self {
+        let n = build.running.fetch_add(1, Ordering::SeqCst) + 1;
+        build.overall.set_message(format!("{n} running"));
+        Self { build }
+    }
+}
+
+impl Drop for Running<'_> {
+    fn drop(&mut self) {
+        let n = self.build.running.fetch_sub(1, Ordering::SeqCst) - 1;
+        self.build.overall.set_message(format!("{n} running"));
+    }
+}
+
+impl<'b> Build<'b> {
     /// Runs one entry into its folder; records done or failed. Returns whether it finished.
-    fn run_entry(&self, entry: Entry, case: &SwimCase) -> Result<bool> {
+    fn run_entry(&'b self, entry: Entry, case: &SwimCase) -> Result<bool> {
         let name = entry.name();
         let dir = entry_dir(self.dir, entry);
         match state(&dir, Some(&case.hash())) {
@@ -294,6 +316,7 @@ impl Build<'_> {
             self.log(&format!("{name}: skipped, being run by another build"));
             return Ok(false);
         };
+        let _running = Running::start(self);
         let _ = std::fs::remove_file(dir.join("failed.txt"));
         let text = toml::to_string(case).map_err(|e| anyhow!("entry {name}: {e}"))?;
         write_atomic(
@@ -365,7 +388,7 @@ impl Build<'_> {
     }
 
     /// Runs `entries` on `jobs` workers, each in its own thread pool.
-    fn run_all(&self, entries: &[Entry], jobs: usize) -> Result<()> {
+    fn run_all(&'b self, entries: &[Entry], jobs: usize) -> Result<()> {
         let queue = Mutex::new(entries.iter().rev().copied().collect::<Vec<_>>());
         let worker = || -> Result<()> {
             let pool = rayon::ThreadPoolBuilder::new()
@@ -458,7 +481,7 @@ pub fn build(args: &BuildArgs) -> Result<()> {
         ProgressBar::hidden()
     };
     if let Ok(style) = ProgressStyle::with_template(
-        "database [{elapsed_precise}] {bar:30} {pos}/{len} entries done · ETA {eta}",
+        "database [{elapsed_precise}] {bar:30} {pos}/{len} entries done · {msg} · ETA {eta}",
     ) {
         overall.set_style(style);
     }
@@ -477,6 +500,7 @@ pub fn build(args: &BuildArgs) -> Result<()> {
         overall,
         total: entries.len(),
         finished: Mutex::new(done_now),
+        running: AtomicUsize::new(0),
         failures: Mutex::new(Vec::new()),
     };
     match only {

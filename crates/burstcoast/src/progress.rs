@@ -51,7 +51,7 @@ impl Progress {
     pub fn update(&self, step: u64, time: f64, dt: f64) {
         self.bar.set_position(self.ticks(time));
         self.bar.set_message(format!(
-            "step {step} · t {time:.4}/{} s · Δt {dt:.1e} s",
+            "step {step} · t {time:.4}/{:.4} s · Δt {dt:.1e} s",
             self.end
         ));
     }
