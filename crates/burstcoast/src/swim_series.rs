@@ -141,6 +141,24 @@ impl Series {
         if span > 0.0 { sum / span } else { f64::NAN }
     }
 
+    /// M dU/dt of the filtered forward speed at every step, N/m: the net forward force the body actually
+    /// felt while free (central differences; one-sided at the ends). Thrust − drag of the element split
+    /// should equal it; their difference measures the split's inconsistency (docs/VALIDATION.md).
+    fn inertial_force(&self) -> Vec<f64> {
+        let n = self.samples.len();
+        (0..n)
+            .map(|k| {
+                let (a, b) = (k.saturating_sub(1), (k + 1).min(n - 1));
+                let dt = self.samples[b].time - self.samples[a].time;
+                if dt > 0.0 {
+                    self.mass * (self.speed_f[b] - self.speed_f[a]) / dt
+                } else {
+                    0.0
+                }
+            })
+            .collect()
+    }
+
     /// Every step as CSV: raw SI columns, filtered columns and dimensionless ones.
     pub fn csv(&self) -> String {
         let head = [
@@ -182,6 +200,8 @@ impl Series {
             "beta",
             "pressure_cycles_1",
             "pressure_cycles_2",
+            "inertial_force_filtered_N_m",
+            "split_residual_filtered_N_m",
         ];
         let mut out = format!(
             "# burstcoast swimming run; SI per unit depth (2D); U_ref = {} m/s, L = {} m, rho = {} kg/m3, nu = {} m2/s, f = {} Hz, A = {} L\n",
@@ -190,6 +210,7 @@ impl Series {
         out += &head.join(",");
         out.push('\n');
         let (rho, l, u) = (self.density, self.length, self.u_ref);
+        let inertial = self.inertial_force();
         for (k, s) in self.samples.iter().enumerate() {
             let (uf, tf, df, pf) = (
                 self.speed_f[k],
@@ -236,6 +257,8 @@ impl Series {
                 self.beta(k),
                 s.cycles[0] as f64,
                 s.cycles[1] as f64,
+                inertial[k],
+                tf - df - inertial[k],
             ];
             let cells: Vec<String> = row.iter().map(|v| format!("{v:.9e}")).collect();
             out += &cells.join(",");
@@ -253,6 +276,10 @@ impl Series {
         let power = cycle_means(&self.samples, period, Sample::power);
         let thrust = cycle_means(&self.samples, period, Sample::thrust);
         let end = last.time;
+        let inertial = self.inertial_force();
+        let split = self.mean_over(end - period, end + 1.0, |k| {
+            self.thrust_f[k] - self.drag_f[k] - inertial[k]
+        });
         let late = (0.8 * end, end + 1.0);
         let period = 1.0 / self.frequency;
         let burst_end = self.stop.min(end);
@@ -280,6 +307,8 @@ impl Series {
             "last_cycle_mean_speed_m_s": means.last(),
             "last_cycle_mean_power_W_m": power.last(),
             "last_cycle_mean_thrust_N_m": thrust.last(),
+            "last_cycle_split_residual_N_m": split,
+            "last_cycle_split_residual_of_thrust": split / thrust.last().copied().unwrap_or(f64::NAN),
             "distance_m": last.distance,
             "energy_J_m": last.energy,
             "cost_of_transport": self.cot(&last),

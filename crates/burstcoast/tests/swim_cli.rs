@@ -46,6 +46,8 @@ fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
         "U_star",
         "P_star",
         "speed_filtered_m_s",
+        "inertial_force_filtered_N_m",
+        "split_residual_filtered_N_m",
     ] {
         assert!(header.split(',').any(|c| c == col), "missing column {col}");
     }
@@ -68,6 +70,24 @@ fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["tail_amplitude_L"].as_f64().unwrap() > 0.2);
+    let col = |name: &str| header.split(',').position(|c| c == name).unwrap();
+    let (t, uf, inertial) = (
+        col("time_s"),
+        col("speed_filtered_m_s"),
+        col("inertial_force_filtered_N_m"),
+    );
+    let mass = summary["mass_kg_m"].as_f64().unwrap();
+    let impulse: f64 = rows
+        .windows(2)
+        .map(|w| 0.5 * (w[0][inertial] + w[1][inertial]) * (w[1][t] - w[0][t]))
+        .sum();
+    let gained = rows[rows.len() - 1][uf] - rows[0][uf];
+    let top = rows.iter().map(|r| r[uf].abs()).fold(0.0, f64::max);
+    assert!(
+        (impulse / mass - gained).abs() < 0.02 * top,
+        "the integral of M dU/dt ({}) must give the speed change ({gained})",
+        impulse / mass
+    );
     for f in [
         "vorticity.gif",
         "plots/fig4a_body_axis.png",
