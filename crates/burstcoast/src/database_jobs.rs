@@ -36,9 +36,14 @@ pub struct JobsArgs {
 /// Arguments of `database merge`.
 #[derive(Args)]
 pub struct MergeArgs {
-    /// Database folders of the same sweep (finished entries are taken from each).
+    /// Database folders (finished entries are taken from each).
     #[arg(required = true)]
     pub dirs: Vec<PathBuf>,
+    /// The sweep of the merged database (default: the first folder's, and then every folder must hold the
+    /// same sweep). With a sweep given, folders of other sweeps contribute every finished entry whose case
+    /// is exactly the one this sweep asks for (e.g. a sub-grid of a larger build).
+    #[arg(long)]
+    pub sweep: Option<PathBuf>,
     /// The merged database folder (created, or completed if it already holds the same sweep).
     #[arg(long)]
     pub out: PathBuf,
@@ -173,17 +178,33 @@ fn copy_tree(from: &Path, to: &Path) -> Result<()> {
 
 /// Runs `database merge`.
 pub fn merge(args: &MergeArgs) -> Result<()> {
-    let sweep = folder_sweep(&args.dirs[0])?;
-    let hash = sweep.hash()?;
-    for d in &args.dirs[1..] {
-        if folder_sweep(d)?.hash()? != hash {
-            bail!(
-                "{}: was built from a different sweep than {}; only folders of one sweep merge",
-                d.display(),
-                args.dirs[0].display()
-            );
+    let (sweep, text) = match &args.sweep {
+        Some(path) => {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| anyhow!("{}: cannot read the sweep file: {e}", path.display()))?;
+            let sweep = Sweep::parse(&text).map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            (sweep, text)
         }
-    }
+        None => {
+            let path = args.dirs[0].join(SWEEP_FILE);
+            let sweep = folder_sweep(&args.dirs[0])?;
+            let hash = sweep.hash()?;
+            for d in &args.dirs[1..] {
+                if folder_sweep(d)?.hash()? != hash {
+                    bail!(
+                        "{}: was built from a different sweep than {}; pass --sweep to merge the entries \
+                         a given sweep needs",
+                        d.display(),
+                        args.dirs[0].display()
+                    );
+                }
+            }
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("{}: cannot read", path.display()))?;
+            (sweep, text)
+        }
+    };
+    let hash = sweep.hash()?;
     if args.out.join(SWEEP_FILE).exists() {
         if folder_sweep(&args.out)?.hash()? != hash {
             bail!(
@@ -200,20 +221,29 @@ pub fn merge(args: &MergeArgs) -> Result<()> {
         }
         std::fs::create_dir_all(args.out.join(CASES))
             .with_context(|| format!("cannot create {}", args.out.display()))?;
-        std::fs::copy(args.dirs[0].join(SWEEP_FILE), args.out.join(SWEEP_FILE))
-            .with_context(|| format!("cannot copy the sweep into {}", args.out.display()))?;
+        write_atomic(&args.out.join(SWEEP_FILE), text.as_bytes())?;
     }
     let (mut taken, mut missing) = (0usize, Vec::new());
     for e in sweep.entries() {
         let target = entry_dir(&args.out, e);
-        if matches!(state(&target, None), State::Done(_)) {
+        let expected = match e {
+            Entry::Coast => match crate::database_build::coast_case(&sweep, &args.out) {
+                Ok(c) => c.hash(),
+                Err(_) => {
+                    missing.push(e.name());
+                    continue;
+                }
+            },
+            _ => sweep.case(e).hash(),
+        };
+        if matches!(state(&target, Some(&expected)), State::Done(_)) {
             continue;
         }
         let mut sources = args
             .dirs
             .iter()
             .map(|d| entry_dir(d, e))
-            .filter(|d| check_done(d).is_ok());
+            .filter(|d| check_done(d).is_ok_and(|done| done.case_hash == expected));
         let Some(source) = sources.next() else {
             missing.push(e.name());
             continue;

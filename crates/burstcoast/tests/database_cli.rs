@@ -400,3 +400,49 @@ fn the_shipped_database_covers_the_paper_grid_and_reports_every_speed() {
     );
     assert!((fitted / stored - 1.0).abs() < 1e-6, "{fitted} vs {stored}");
 }
+
+#[test]
+fn a_merge_into_another_sweep_takes_only_the_entries_that_sweep_asks_for() {
+    let (reference, _) = reference();
+    let root = scratch("database-merge-sweep");
+    let wider = root.join("wider.toml");
+    let text = std::fs::read_to_string(sweep()).unwrap();
+    std::fs::write(
+        &wider,
+        text.replacen("speeds = [0.02, 0.05]", "speeds = [0.02, 0.05, 0.08]", 1),
+    )
+    .unwrap();
+    let out_dir = root.join("db");
+    let out = burstcoast(&[
+        "database",
+        "merge",
+        reference.to_str().unwrap(),
+        "--sweep",
+        wider.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap();
+    ok(out.clone());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("7 entries copied") && err.contains("tow-02"),
+        "{err}"
+    );
+    ok(burstcoast(&[
+        "database",
+        "build",
+        wider.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--case",
+        "tow-02",
+    ])
+    .output()
+    .unwrap());
+    let bursts = |d: &Path| std::fs::read(d.join("bursts.csv")).unwrap();
+    assert_eq!(bursts(reference), bursts(&out_dir));
+    let glide = std::fs::read_to_string(out_dir.join("glide_drag.csv")).unwrap();
+    assert_eq!(glide.lines().count(), 4, "three tows: {glide}");
+}
