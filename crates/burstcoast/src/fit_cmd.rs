@@ -140,11 +140,7 @@ impl FitFiles {
         staged.write("fit.json", self.json.as_bytes())?;
         staged.write("fit_cases.csv", self.cases.as_bytes())?;
         staged.write("fit_series.csv", self.series.as_bytes())?;
-        for (name, figure, svg) in &self.figures {
-            let png = staged.temp_path(&format!("{name}.png"));
-            plot::write_png(figure, &png)?;
-            staged.write(&format!("{name}.svg"), svg.as_bytes())?;
-        }
+        plot::stage_figures(&mut staged, &self.figures)?;
         Ok(staged.commit()?.len())
     }
 }

@@ -230,11 +230,7 @@ impl OptimizeFiles {
         staged.write("optimal.csv", self.csv.as_bytes())?;
         staged.write("search.txt", self.search.as_bytes())?;
         staged.write("fig7b_series.csv", self.series.as_bytes())?;
-        for (name, figure, svg) in &self.figures {
-            let png = staged.temp_path(&format!("{name}.png"));
-            plot::write_png(figure, &png)?;
-            staged.write(&format!("{name}.svg"), svg.as_bytes())?;
-        }
+        plot::stage_figures(&mut staged, &self.figures)?;
         Ok(staged.commit()?.len())
     }
 }
@@ -395,11 +391,14 @@ fn assemble(args: AssembleArgs) -> Result<()> {
         let mut staged = Staged::new(out)?;
         staged.write("gait.json", (text.clone() + "\n").as_bytes())?;
         staged.write("series.csv", csv.as_bytes())?;
-        for (name, figure) in [("velocity", velocity), ("power", power)] {
-            let png = staged.temp_path(&format!("{name}.png"));
-            plot::write_png(&figure, &png)?;
-            staged.write(&format!("{name}.svg"), plot::svg(&figure)?.as_bytes())?;
-        }
+        let (velocity_svg, power_svg) = (plot::svg(&velocity)?, plot::svg(&power)?);
+        plot::stage_figures(
+            &mut staged,
+            &[
+                ("velocity", velocity, velocity_svg),
+                ("power", power, power_svg),
+            ],
+        )?;
         let written = staged.commit()?;
         eprintln!("wrote {} files to {}", written.len(), out.display());
     }

@@ -67,6 +67,20 @@ pub fn register_font() {
     });
 }
 
+/// Stages each `(name, figure, svg)` as `name.png` (rendered) and `name.svg` (the given text).
+pub fn stage_figures<N: AsRef<str>>(
+    staged: &mut crate::staged::Staged,
+    figures: &[(N, Figure, String)],
+) -> Result<()> {
+    for (name, figure, svg) in figures {
+        let name = name.as_ref();
+        let png = staged.temp_path(&format!("{name}.png"));
+        write_png(figure, &png)?;
+        staged.write(&format!("{name}.svg"), svg.as_bytes())?;
+    }
+    Ok(())
+}
+
 /// Renders `figure` as a PNG file at `path` (the extension selects the encoder).
 pub fn write_png(figure: &Figure, path: &Path) -> Result<()> {
     register_font();
