@@ -176,11 +176,20 @@ pub fn assemble(sweep: &Sweep, dir: &Path) -> Result<serde_json::Value> {
             let d = entry_dir(dir, e);
             let s = summary(&d)?;
             mass = number(&s, "mass_kg_m", &d)?;
+            let terminal_velocity = number(&s, "last_cycle_mean_speed_m_s", &d)?;
+            if !(terminal_velocity.is_finite() && terminal_velocity > 0.0) {
+                bail!(
+                    "entry {}: its terminal velocity is {terminal_velocity:e} m/s, so it makes no database \
+                     (the optimiser needs every burst to swim forward); raise window.cells_per_length or leave alpha = \
+                     {alpha} out with a sweep without it (`database merge --sweep` reuses the other entries)",
+                    e.name()
+                );
+            }
             bursts.push(BurstEntry {
                 frequency,
                 alpha,
                 amplitude: number(&s, "tail_amplitude_L", &d)?,
-                terminal_velocity: number(&s, "last_cycle_mean_speed_m_s", &d)?,
+                terminal_velocity,
                 terminal_power: number(&s, "last_cycle_mean_power_W_m", &d)?,
                 terminal_thrust: Some(number(&s, "last_cycle_mean_thrust_N_m", &d)?),
             });
