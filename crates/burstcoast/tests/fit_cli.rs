@@ -1,11 +1,14 @@
 //! `burstcoast database fit` end to end on synthetic databases: the files and plots written, the fitted
 //! rate, and the one-line error that writes nothing when the database has no burst time series.
 
+mod synthetic;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use gait::database::{BurstEntry, BurstSample};
+use gait::database::BurstEntry;
 use gait::{Database, surrogate};
+use synthetic::{with_series, write};
 
 fn burstcoast(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_burstcoast"))
@@ -18,33 +21,6 @@ fn scratch(tag: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("burstcoast-fit-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
-}
-
-/// The surrogate with exact series U = U_T (1 − exp(−a t f sqrt(A/L))), P = P_T, 20 samples per cycle.
-fn with_series(db: Database, a: f64) -> Database {
-    let mut series = Vec::new();
-    for b in &db.bursts {
-        let root = b.amplitude.sqrt();
-        for k in 0..=20 * ((1.5 / root).ceil() as u32 + 1) {
-            let time = f64::from(k) / (20.0 * b.frequency);
-            series.push(BurstSample {
-                frequency: b.frequency,
-                alpha: b.alpha,
-                time,
-                velocity: b.terminal_velocity * (1.0 - (-a * time * b.frequency * root).exp()),
-                power: b.terminal_power,
-                thrust: None,
-            });
-        }
-    }
-    db.with_series(series).expect("valid series")
-}
-
-fn write(db: &Database, dir: &Path) {
-    std::fs::create_dir_all(dir).expect("folder");
-    for (name, contents) in db.to_files().expect("encodable") {
-        std::fs::write(dir.join(name), contents).expect("write");
-    }
 }
 
 fn read_json(path: &Path) -> serde_json::Value {

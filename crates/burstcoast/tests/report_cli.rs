@@ -2,12 +2,14 @@
 //! external references or clashing ids, reachable and unreachable speeds, the surrogate without series,
 //! byte-identical reruns, and one-line errors that write nothing.
 
+mod synthetic;
+
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use gait::database::BurstSample;
-use gait::{Database, surrogate};
+use gait::surrogate;
+use synthetic::{with_series, write};
 
 fn burstcoast(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_burstcoast"))
@@ -24,33 +26,6 @@ fn scratch(tag: &str) -> PathBuf {
 
 fn utf8(path: &Path) -> &str {
     path.to_str().expect("utf-8 path")
-}
-
-/// The surrogate with exact series U = U_T (1 − exp(−a t f sqrt(A/L))), P = P_T, 20 samples per cycle.
-fn with_series(db: Database, a: f64) -> Database {
-    let mut series = Vec::new();
-    for b in &db.bursts {
-        let root = b.amplitude.sqrt();
-        for k in 0..=20 * ((1.5 / root).ceil() as u32 + 1) {
-            let time = f64::from(k) / (20.0 * b.frequency);
-            series.push(BurstSample {
-                frequency: b.frequency,
-                alpha: b.alpha,
-                time,
-                velocity: b.terminal_velocity * (1.0 - (-a * time * b.frequency * root).exp()),
-                power: b.terminal_power,
-                thrust: None,
-            });
-        }
-    }
-    db.with_series(series).expect("valid series")
-}
-
-fn write(db: &Database, dir: &Path) {
-    std::fs::create_dir_all(dir).expect("folder");
-    for (name, contents) in db.to_files().expect("encodable") {
-        std::fs::write(dir.join(name), contents).expect("write");
-    }
 }
 
 /// A small SVG panel with an id and a reference to it, as another tool might write one.
