@@ -56,26 +56,16 @@ pub fn par_fill<const D: usize>(
     par_update(grid, out, lo, hi, |i, _| f(i));
 }
 
-/// Sets `out[i] = f(i)` over the box and returns the largest `|out[i]|` (one pass; the maximum is
-/// order-independent, so exact for any thread count).
-pub fn par_fill_max_abs<const D: usize>(
+/// Calls `f(start, row)` on every row of the box (as [`par_rows`]) and returns the largest of the
+/// values it returns (order-independent, so exact for any thread count; values must be ≥ 0).
+pub fn par_rows_max<const D: usize>(
     grid: &Grid<D>,
     out: &mut [f64],
     lo: [usize; D],
     hi: [usize; D],
-    f: impl Fn(usize) -> f64 + Sync,
+    f: impl Fn(usize, &mut [f64]) -> f64 + Sync,
 ) -> f64 {
-    let row_max = |start: usize, row: &mut [f64]| {
-        let mut m: f64 = 0.0;
-        for (k, v) in row.iter_mut().enumerate() {
-            *v = f(start + k);
-            // A plain comparison keeps the loop-carried chain short (values here are finite).
-            let a = v.abs();
-            m = if a > m { a } else { m };
-        }
-        m
-    };
-    fold_rows(grid, out, lo, hi, row_max, 0.0, f64::max)
+    fold_rows(grid, out, lo, hi, f, 0.0, f64::max)
 }
 
 /// The core of the row kernels: `f(start, row)` on every row of the box (`row` the slice of `out`),
@@ -119,6 +109,40 @@ fn fold_rows<const D: usize, R: Copy + Send + Sync>(
             .filter(in_box)
             .map(work)
             .fold(zero, &combine)
+    }
+}
+
+/// Calls `f(block_lo, block_hi, chunk, base)` for consecutive blocks of `planes` planes (of the
+/// outermost direction) of the box `lo..hi`, in parallel over blocks; `chunk` is the part of `out`
+/// holding those planes, starting at flat index `base`. The partition does not depend on the thread
+/// count, so neither do the results.
+pub fn par_plane_blocks<const D: usize>(
+    grid: &Grid<D>,
+    out: &mut [f64],
+    lo: [usize; D],
+    hi: [usize; D],
+    planes: usize,
+    f: impl Fn([usize; D], [usize; D], &mut [f64], usize) + Sync,
+) {
+    let outer = D - 1;
+    let plane = grid.stride[outer];
+    if (0..D).any(|d| lo[d] >= hi[d]) {
+        return;
+    }
+    let first = lo[outer] * plane;
+    let boxed = &mut out[first..hi[outer] * plane];
+    let work = |(c, chunk): (usize, &mut [f64])| {
+        let k0 = lo[outer] + c * planes;
+        let mut blo = lo;
+        let mut bhi = hi;
+        blo[outer] = k0;
+        bhi[outer] = (k0 + planes).min(hi[outer]);
+        f(blo, bhi, chunk, k0 * plane);
+    };
+    if parallel(&lo, &hi) {
+        boxed.par_chunks_mut(planes * plane).enumerate().for_each(work);
+    } else {
+        boxed.chunks_mut(planes * plane).enumerate().for_each(work);
     }
 }
 

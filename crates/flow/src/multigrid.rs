@@ -8,7 +8,7 @@
 //! integrated form with unit spacing, `Σ_faces c (x_nb − x) = b`.
 
 use crate::grid::{GHOST, Grid};
-use crate::kernels::{SharedSlice, at, colour_planes, par_fill, par_fill_max_abs, par_sum};
+use crate::kernels::{SharedSlice, at, colour_planes, par_fill, par_rows_max, par_sum};
 use rayon::prelude::*;
 
 /// One level of the hierarchy.
@@ -18,6 +18,10 @@ struct Level<const D: usize> {
     coef: [Vec<f64>; D],
     /// `1/Σ coef` of each cell, 0 for inactive cells (all faces closed).
     inv_diag: Vec<f64>,
+    /// Per row along direction 0 (flat start / padded[0]): whether every face of every interior
+    /// cell of the row has coefficient 1, so the smoother and the residual can skip the
+    /// coefficient arrays (same arithmetic, fewer memory streams).
+    uniform: Vec<bool>,
     x: Vec<f64>,
     b: Vec<f64>,
     r: Vec<f64>,
@@ -180,6 +184,7 @@ impl<const D: usize> Level<D> {
         Self {
             coef: std::array::from_fn(|_| z.clone()),
             inv_diag: z.clone(),
+            uniform: vec![false; grid.len() / grid.padded[0]],
             x: z.clone(),
             b: z.clone(),
             r: z,
@@ -207,6 +212,14 @@ impl<const D: usize> Level<D> {
             }
             if s > 0.0 { 1.0 / s } else { 0.0 }
         });
+        let mut uniform = std::mem::take(&mut self.uniform);
+        uniform.iter_mut().for_each(|u| *u = false);
+        g.for_rows(lo, hi, |start, len| {
+            uniform[start / g.padded[0]] = (start..start + len).all(|i| {
+                (0..D).all(|d| coef[d][i] == 1.0 && coef[d][i + g.stride[d]] == 1.0)
+            });
+        });
+        self.uniform = uniform;
     }
 
     /// `(A x)_i` in integrated form.
@@ -228,12 +241,35 @@ impl<const D: usize> Level<D> {
         self.wrap(&mut x);
         let (lo, hi) = self.grid.interior();
         let mut r = std::mem::take(&mut self.r);
-        let m = par_fill_max_abs(&self.grid, &mut r, lo, hi, |i| {
-            if at(&self.inv_diag, i) > 0.0 {
-                at(&self.b, i) - self.apply(&x, i)
+        let g = &self.grid;
+        let m = par_rows_max(g, &mut r, lo, hi, |start, row| {
+            let mut m: f64 = 0.0;
+            if self.uniform[start / g.padded[0]] {
+                for (k, v) in row.iter_mut().enumerate() {
+                    let i = start + k;
+                    let xi = at(&x, i);
+                    let mut s = 0.0;
+                    for d in 0..D {
+                        let st = g.stride[d];
+                        s += (at(&x, i + st) - xi) + (at(&x, i - st) - xi);
+                    }
+                    *v = at(&self.b, i) - s;
+                    let a = v.abs();
+                    m = if a > m { a } else { m };
+                }
             } else {
-                0.0
+                for (k, v) in row.iter_mut().enumerate() {
+                    let i = start + k;
+                    *v = if at(&self.inv_diag, i) > 0.0 {
+                        at(&self.b, i) - self.apply(&x, i)
+                    } else {
+                        0.0
+                    };
+                    let a = v.abs();
+                    m = if a > m { a } else { m };
+                }
             }
+            m
         });
         self.r = r;
         self.x = x;
@@ -268,6 +304,7 @@ impl<const D: usize> Level<D> {
         let plane = g.stride[outer];
         let shared = SharedSlice::new(&mut x);
         let (coef, b, inv) = (&self.coef, &self.b[..], &self.inv_diag[..]);
+        let uniform = &self.uniform;
         colour_planes(g, lo, hi, colour, |k| {
             // SAFETY: during this half-sweep plane k is written by this task only, and planes k ± 1
             // (the other parity) are written by no task.
@@ -277,6 +314,10 @@ impl<const D: usize> Level<D> {
             plo[outer] = k;
             phi[outer] = k + 1;
             g.for_rows(plo, phi, |start, len| {
+                if uniform[start / g.padded[0]] {
+                    smooth_row_uniform(g, start - k * plane, len, xk, below, above, b, k * plane);
+                    return;
+                }
                 smooth_row(
                     g,
                     start - k * plane,
@@ -512,6 +553,38 @@ fn smooth_row<const D: usize>(
         }
         // The just-updated left neighbour enters last, keeping the serial chain short.
         let v = (s + at(c0, i) * left) * at(inv, i);
+        xk[l] = v;
+        left = v;
+    }
+}
+
+/// [`smooth_row`] for a row whose face coefficients are all 1: the same arithmetic without the
+/// coefficient arrays (multiplying by 1 is exact, so the results are the same bits).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn smooth_row_uniform<const D: usize>(
+    g: &Grid<D>,
+    l0: usize,
+    len: usize,
+    xk: &mut [f64],
+    below: &[f64],
+    above: &[f64],
+    b: &[f64],
+    base: usize,
+) {
+    let inv = 1.0 / (2 * D) as f64;
+    let mut left = xk[l0 - 1];
+    for l in l0..l0 + len {
+        let i = base + l;
+        let mut s = at(xk, l + 1) - at(b, i);
+        for d in 1..D - 1 {
+            let st = g.stride[d];
+            s += at(xk, l + st) + at(xk, l - st);
+        }
+        if D > 1 {
+            s += at(above, l) + at(below, l);
+        }
+        let v = (s + left) * inv;
         xk[l] = v;
         left = v;
     }
