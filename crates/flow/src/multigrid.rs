@@ -18,10 +18,10 @@ struct Level<const D: usize> {
     coef: [Vec<f64>; D],
     /// `1/Σ coef` of each cell, 0 for inactive cells (all faces closed).
     inv_diag: Vec<f64>,
-    /// Per row along direction 0 (flat start / padded[0]): whether every face of every interior
-    /// cell of the row has coefficient 1, so the smoother and the residual can skip the
-    /// coefficient arrays (same arithmetic, fewer memory streams).
-    uniform: Vec<bool>,
+    /// The interior of each row along direction 0 cut into runs of cells: [`Run::uniform`] where
+    /// every face of every cell has coefficient 1, so the smoother and the residual can skip the
+    /// coefficient arrays there (same arithmetic, fewer memory streams).
+    runs: RowRuns,
     x: Vec<f64>,
     b: Vec<f64>,
     r: Vec<f64>,
@@ -184,7 +184,7 @@ impl<const D: usize> Level<D> {
         Self {
             coef: std::array::from_fn(|_| z.clone()),
             inv_diag: z.clone(),
-            uniform: vec![false; grid.len() / grid.padded[0]],
+            runs: RowRuns::default(),
             x: z.clone(),
             b: z.clone(),
             r: z,
@@ -212,14 +212,9 @@ impl<const D: usize> Level<D> {
             }
             if s > 0.0 { 1.0 / s } else { 0.0 }
         });
-        let mut uniform = std::mem::take(&mut self.uniform);
-        uniform.iter_mut().for_each(|u| *u = false);
-        g.for_rows(lo, hi, |start, len| {
-            uniform[start / g.padded[0]] = (start..start + len).all(|i| {
-                (0..D).all(|d| coef[d][i] == 1.0 && coef[d][i + g.stride[d]] == 1.0)
-            });
+        self.runs = RowRuns::new(g, |i| {
+            (0..D).all(|d| coef[d][i] == 1.0 && coef[d][i + g.stride[d]] == 1.0)
         });
-        self.uniform = uniform;
     }
 
     /// `(A x)_i` in integrated form.
@@ -244,29 +239,33 @@ impl<const D: usize> Level<D> {
         let g = &self.grid;
         let m = par_rows_max(g, &mut r, lo, hi, |start, row| {
             let mut m: f64 = 0.0;
-            if self.uniform[start / g.padded[0]] {
-                for (k, v) in row.iter_mut().enumerate() {
-                    let i = start + k;
-                    let xi = at(&x, i);
-                    let mut s = 0.0;
-                    for d in 0..D {
-                        let st = g.stride[d];
-                        s += (at(&x, i + st) - xi) + (at(&x, i - st) - xi);
+            for run in self.runs.of_row(g, start) {
+                let cells = &mut row[run.first..run.last];
+                let first = start + run.first;
+                if run.uniform {
+                    for (k, v) in cells.iter_mut().enumerate() {
+                        let i = first + k;
+                        let xi = at(&x, i);
+                        let mut s = 0.0;
+                        for d in 0..D {
+                            let st = g.stride[d];
+                            s += (at(&x, i + st) - xi) + (at(&x, i - st) - xi);
+                        }
+                        *v = at(&self.b, i) - s;
+                        let a = v.abs();
+                        m = if a > m { a } else { m };
                     }
-                    *v = at(&self.b, i) - s;
-                    let a = v.abs();
-                    m = if a > m { a } else { m };
-                }
-            } else {
-                for (k, v) in row.iter_mut().enumerate() {
-                    let i = start + k;
-                    *v = if at(&self.inv_diag, i) > 0.0 {
-                        at(&self.b, i) - self.apply(&x, i)
-                    } else {
-                        0.0
-                    };
-                    let a = v.abs();
-                    m = if a > m { a } else { m };
+                } else {
+                    for (k, v) in cells.iter_mut().enumerate() {
+                        let i = first + k;
+                        *v = if at(&self.inv_diag, i) > 0.0 {
+                            at(&self.b, i) - self.apply(&x, i)
+                        } else {
+                            0.0
+                        };
+                        let a = v.abs();
+                        m = if a > m { a } else { m };
+                    }
                 }
             }
             m
@@ -304,7 +303,7 @@ impl<const D: usize> Level<D> {
         let plane = g.stride[outer];
         let shared = SharedSlice::new(&mut x);
         let (coef, b, inv) = (&self.coef, &self.b[..], &self.inv_diag[..]);
-        let uniform = &self.uniform;
+        let runs = &self.runs;
         colour_planes(g, lo, hi, colour, |k| {
             // SAFETY: during this half-sweep plane k is written by this task only, and planes k ± 1
             // (the other parity) are written by no task.
@@ -313,23 +312,15 @@ impl<const D: usize> Level<D> {
             let mut phi = hi;
             plo[outer] = k;
             phi[outer] = k + 1;
-            g.for_rows(plo, phi, |start, len| {
-                if uniform[start / g.padded[0]] {
-                    smooth_row_uniform(g, start - k * plane, len, xk, below, above, b, k * plane);
-                    return;
+            g.for_rows(plo, phi, |start, _| {
+                for run in runs.of_row(g, start) {
+                    let (l0, len) = (start - k * plane + run.first, run.last - run.first);
+                    if run.uniform {
+                        smooth_row_uniform(g, l0, len, xk, below, above, b, k * plane);
+                    } else {
+                        smooth_row(g, l0, len, xk, below, above, coef, b, inv, k * plane);
+                    }
                 }
-                smooth_row(
-                    g,
-                    start - k * plane,
-                    len,
-                    xk,
-                    below,
-                    above,
-                    coef,
-                    b,
-                    inv,
-                    k * plane,
-                );
             });
         });
         self.x = x;
@@ -514,6 +505,66 @@ impl<const D: usize> Level<D> {
             rz = rz_new;
             crate::kernels::par_update(&g, &mut dir, lo, hi, |i, v| z[i] + beta * v);
         }
+    }
+}
+
+/// A run of cells `first..last` (offsets from the row's first interior cell) of one row.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    first: usize,
+    last: usize,
+    /// Every face of every cell of the run has coefficient 1.
+    uniform: bool,
+}
+
+/// The interior of every row along direction 0 cut into maximal runs of cells that are uniform or
+/// not (compressed-row layout: the runs of row `r` are `runs[start[r]..start[r + 1]]`).
+#[derive(Clone, Debug, Default)]
+struct RowRuns {
+    start: Vec<usize>,
+    runs: Vec<Run>,
+}
+
+impl RowRuns {
+    /// Cuts the interior rows of `g` by `uniform(flat index)`.
+    fn new<const D: usize>(g: &Grid<D>, uniform: impl Fn(usize) -> bool) -> Self {
+        let rows = g.len() / g.padded[0];
+        let mut start = vec![0; rows + 1];
+        let mut runs = Vec::new();
+        let (lo, hi) = g.interior();
+        let mut row = 0;
+        g.for_rows(lo, hi, |first, len| {
+            let r = first / g.padded[0];
+            while row < r {
+                row += 1;
+                start[row] = runs.len();
+            }
+            let mut k = 0;
+            while k < len {
+                let flag = uniform(first + k);
+                let begin = k;
+                while k < len && uniform(first + k) == flag {
+                    k += 1;
+                }
+                runs.push(Run {
+                    first: begin,
+                    last: k,
+                    uniform: flag,
+                });
+            }
+        });
+        while row < rows {
+            row += 1;
+            start[row] = runs.len();
+        }
+        Self { start, runs }
+    }
+
+    /// The runs of the row whose first interior cell is at flat index `first`, with offsets
+    /// relative to it.
+    fn of_row<const D: usize>(&self, g: &Grid<D>, first: usize) -> &[Run] {
+        let r = first / g.padded[0];
+        &self.runs[self.start[r]..self.start[r + 1]]
     }
 }
 
