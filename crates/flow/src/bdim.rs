@@ -36,7 +36,7 @@ impl<const D: usize> Immersed<D> {
             bodies
                 .iter()
                 .enumerate()
-                .map(|(k, b)| (k, b.distance(x, t)))
+                .map(|(k, b)| (k, b.distance_within(x, t, eps)))
                 .min_by(|a, b| a.1.total_cmp(&b.1))
         };
         for a in 0..D {
@@ -71,7 +71,11 @@ impl<const D: usize> Immersed<D> {
                         [0.0; D]
                     };
                     let v = b.velocity(x, t)[a];
+                    // The neighbours' body velocities enter only through the first moment.
                     let v_nb = std::array::from_fn(|j| {
+                        if m1 == 0.0 {
+                            return [v, v];
+                        }
                         let mut lo_x = x;
                         let mut hi_x = x;
                         lo_x[j] -= grid.h;

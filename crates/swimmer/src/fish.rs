@@ -340,6 +340,9 @@ pub struct Fish {
     midline: Segments,
     midline_lab: Vec<LabPoint>,
     bounds: ([f64; 2], [f64; 2]),
+    /// Twice the largest half-width (m): no point inside the body is farther than this from
+    /// the outline, so a search for the nearest outline point may stop at it.
+    reach: f64,
 }
 
 /// A midline point's deformation data rotated into the lab.
@@ -394,6 +397,7 @@ impl Fish {
                 angular_velocity: p.angular_velocity,
             })
             .collect();
+        let reach = 2.0 * deformation.half_widths.iter().fold(0.0, |m: f64, &w| m.max(w));
         let bounds = poly.iter().fold(
             ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
             |(lo, hi), q| {
@@ -414,6 +418,7 @@ impl Fish {
             midline,
             midline_lab,
             bounds,
+            reach,
         }
     }
 
@@ -449,6 +454,11 @@ impl Fish {
     /// Signed distance (m) and the nearest outline feature of `x`.
     fn signed(&self, x: [f64; 2]) -> (f64, Nearest) {
         let near = self.outline.nearest(x);
+        (self.signed_from(x, near), near)
+    }
+
+    /// The signed distance of `x` (m) given its nearest outline feature.
+    fn signed_from(&self, x: [f64; 2], near: Nearest) -> f64 {
         let m = self.outward.len();
         let foot = self.outline.foot(near);
         let normal = if near.u > 0.0 && near.u < 1.0 {
@@ -460,7 +470,7 @@ impl Fish {
         };
         let side = dot(sub(x, foot), normal);
         let d = near.dist2.sqrt();
-        (if side < 0.0 { -d } else { d }, near)
+        if side < 0.0 { -d } else { d }
     }
 }
 
@@ -472,6 +482,20 @@ impl flow::Body<2> for Fish {
 
     fn distance(&self, x: [f64; 2], t: f64) -> f64 {
         self.at_time(t, |f| f.signed(x).0)
+    }
+
+    /// Searches only the outline within `max(r, reach)` of `x`: a point with nothing that near is
+    /// outside (interior points are within `reach`), and `max(r, reach)` is returned for it.
+    fn distance_within(&self, x: [f64; 2], t: f64, r: f64) -> f64 {
+        self.at_time(t, |f| {
+            let reach = r.max(f.reach);
+            let near = f.outline.nearest_within(x, reach * reach);
+            if near.dist2 >= reach * reach {
+                reach
+            } else {
+                f.signed_from(x, near)
+            }
+        })
     }
 
     fn velocity(&self, x: [f64; 2], t: f64) -> [f64; 2] {
@@ -616,10 +640,16 @@ impl Segments {
     /// Nearest point to `x` on any segment: depth-first through the tree, nearer half first, skipping
     /// every box farther than the best point so far.
     fn nearest(&self, x: [f64; 2]) -> Nearest {
+        self.nearest_within(x, f64::INFINITY)
+    }
+
+    /// [`Segments::nearest`] among the points closer than `sqrt(r2)`; a result with `dist2 = r2`
+    /// says there are none.
+    fn nearest_within(&self, x: [f64; 2], r2: f64) -> Nearest {
         let mut best = Nearest {
             index: 0,
             u: 0.0,
-            dist2: f64::INFINITY,
+            dist2: r2,
         };
         if self.nodes.is_empty() {
             return best;
