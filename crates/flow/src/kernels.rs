@@ -140,7 +140,10 @@ pub fn par_plane_blocks<const D: usize>(
         f(blo, bhi, chunk, k0 * plane);
     };
     if parallel(&lo, &hi) {
-        boxed.par_chunks_mut(planes * plane).enumerate().for_each(work);
+        boxed
+            .par_chunks_mut(planes * plane)
+            .enumerate()
+            .for_each(work);
     } else {
         boxed.chunks_mut(planes * plane).enumerate().for_each(work);
     }

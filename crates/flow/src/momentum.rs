@@ -78,34 +78,66 @@ pub fn rhs<const D: usize>(
 ) {
     let inv_h = 1.0 / grid.h;
     let nu_h = nu * inv_h;
-    let wide = wide_vectors();
+    let vectors = Vectors::detect();
     for (a, ra) in r.iter_mut().enumerate() {
         let (lo, hi) = update_range(grid, bc, a);
-        par_plane_blocks(grid, ra, lo, hi, PLANES_PER_BLOCK, |blo, bhi, chunk, base| {
-            let block = Block { g: grid, u, a, lo: blo, hi: bhi, nu_h, inv_h };
-            #[cfg(target_arch = "x86_64")]
-            if wide {
-                // SAFETY: `wide` says this processor has AVX2.
-                unsafe { block.run_avx2(chunk, base) };
-                return;
-            }
-            let _ = wide;
-            block.run(chunk, base);
-        });
+        par_plane_blocks(
+            grid,
+            ra,
+            lo,
+            hi,
+            PLANES_PER_BLOCK,
+            |blo, bhi, chunk, base| {
+                let block = Block {
+                    g: grid,
+                    u,
+                    a,
+                    lo: blo,
+                    hi: bhi,
+                    nu_h,
+                    inv_h,
+                };
+                match vectors {
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: detected on this processor.
+                    Vectors::Avx512 => unsafe { block.run_avx512(chunk, base) },
+                    #[cfg(target_arch = "x86_64")]
+                    // SAFETY: detected on this processor.
+                    Vectors::Avx2 => unsafe { block.run_avx2(chunk, base) },
+                    Vectors::Baseline => block.run(chunk, base),
+                }
+            },
+        );
     }
 }
 
-/// Whether the processor runs the wide-vector versions of the kernels (AVX2 on x86-64). The
-/// arithmetic is the same operation by operation (no fused multiply–add), so results are identical
-/// either way.
-fn wide_vectors() -> bool {
+/// The widest vector instructions this processor runs, for the kernels compiled more than once.
+/// The arithmetic is the same operation by operation in every version (no fused multiply–add), so
+/// results are identical whichever runs.
+#[derive(Clone, Copy, Debug)]
+enum Vectors {
+    /// AVX-512 (x86-64).
     #[cfg(target_arch = "x86_64")]
-    {
-        std::arch::is_x86_feature_detected!("avx2")
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        false
+    Avx512,
+    /// AVX2 (x86-64).
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    /// What the build targets.
+    Baseline,
+}
+
+impl Vectors {
+    fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Self::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Self::Avx2;
+            }
+        }
+        Self::Baseline
     }
 }
 
@@ -121,6 +153,13 @@ struct Block<'a, const D: usize> {
 }
 
 impl<const D: usize> Block<'_, D> {
+    /// [`Block::run`] compiled for AVX-512.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn run_avx512(&self, chunk: &mut [f64], base: usize) {
+        self.run(chunk, base);
+    }
+
     /// [`Block::run`] compiled for AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
@@ -193,6 +232,113 @@ impl<const D: usize> Block<'_, D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::boundary::Side;
+
+    /// A deterministic field with both signs of velocity and no pattern the limiter could
+    /// exploit.
+    fn scrambled<const D: usize>(g: &Grid<D>) -> [Vec<f64>; D] {
+        std::array::from_fn(|a| {
+            (0..g.len())
+                .map(|i| ((i * 7919 + a * 104_729) % 1000) as f64 / 500.0 - 1.0)
+                .collect()
+        })
+    }
+
+    /// The right-hand side face by face, every flux evaluated where it is needed: the definition
+    /// the blocked, carried and vectorised [`rhs`] must reproduce to the bit.
+    fn rhs_by_faces<const D: usize>(
+        g: &Grid<D>,
+        bc: &Boundaries<D>,
+        nu: f64,
+        u: &[Vec<f64>; D],
+    ) -> [Vec<f64>; D] {
+        let inv_h = 1.0 / g.h;
+        let nu_h = nu * inv_h;
+        let flux = |a: usize, b: usize, j: usize| {
+            let mut one = [0.0];
+            flux_row(&u[a], &u[b], j, g.stride[a], g.stride[b], nu_h, &mut one);
+            one[0]
+        };
+        std::array::from_fn(|a| {
+            let mut r = g.zeros();
+            let (lo, hi) = update_range(g, bc, a);
+            g.for_range(lo, hi, |i, _| {
+                let mut s = flux(a, 0, i) - flux(a, 0, i + 1);
+                for b in 1..D {
+                    s += flux(a, b, i) - flux(a, b, i + g.stride[b]);
+                }
+                r[i] = s * inv_h;
+            });
+            r
+        })
+    }
+
+    fn check_against_faces<const D: usize>(n: [usize; D], bc: Boundaries<D>) {
+        let g = Grid::new(n, 0.1, [0.0; D]).unwrap();
+        let u = scrambled(&g);
+        let mut r: [Vec<f64>; D] = std::array::from_fn(|_| g.zeros());
+        rhs(&g, &bc, 0.01, &u, &mut r);
+        let expected = rhs_by_faces(&g, &bc, 0.01, &u);
+        for a in 0..D {
+            let differ = r[a]
+                .iter()
+                .zip(&expected[a])
+                .filter(|(x, y)| x.to_bits() != y.to_bits())
+                .count();
+            assert_eq!(differ, 0, "component {a}: {differ} values differ");
+        }
+    }
+
+    #[test]
+    fn blocked_rhs_equals_the_face_by_face_definition_in_2d_and_3d() {
+        // Sizes that leave a partial last block and rows of odd length.
+        check_against_faces([13, 19], Boundaries::periodic());
+        check_against_faces([9, 7, 21], Boundaries::periodic());
+        let mut walls = Boundaries::<3>::periodic();
+        walls.sides[0] = [Side::NoSlip, Side::Slip];
+        check_against_faces([11, 6, 10], walls);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn vector_versions_give_the_same_bits_as_the_baseline() {
+        let g = Grid::new([17, 9, 12], 0.1, [0.0; 3]).unwrap();
+        let bc = Boundaries::<3>::periodic();
+        let u = scrambled(&g);
+        let (lo, hi) = update_range(&g, &bc, 1);
+        let block = Block {
+            g: &g,
+            u: &u,
+            a: 1,
+            lo,
+            hi,
+            nu_h: 0.1,
+            inv_h: 10.0,
+        };
+        let mut baseline = g.zeros();
+        block.run(&mut baseline, 0);
+        let mut versions = Vec::new();
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut out = g.zeros();
+            // SAFETY: detected above.
+            unsafe { block.run_avx2(&mut out, 0) };
+            versions.push(("avx2", out));
+        }
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            let mut out = g.zeros();
+            // SAFETY: detected above.
+            unsafe { block.run_avx512(&mut out, 0) };
+            versions.push(("avx512", out));
+        }
+        for (name, out) in versions {
+            assert!(
+                out.iter()
+                    .zip(&baseline)
+                    .all(|(x, y)| x.to_bits() == y.to_bits()),
+                "{name} differs from the baseline"
+            );
+        }
+    }
 
     #[test]
     fn bounded_quick_is_quick_on_smooth_monotone_data_and_upwind_at_extrema() {

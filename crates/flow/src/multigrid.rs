@@ -640,3 +640,56 @@ fn smooth_row_uniform<const D: usize>(
         left = v;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn row_runs_cover_every_interior_cell_once_with_the_right_flag() {
+        let g = Grid::new([12, 7, 5], 1.0, [0.0; 3]).unwrap();
+        let mut p = Poisson::new(&g, [false, true, true]);
+        // A small "body": three faces with fractional coefficients.
+        p.set_coefficients(|d| {
+            let faces: Vec<(usize, f64)> = match d {
+                0 => vec![(g.cell([5, 3, 2]), 0.5), (g.cell([6, 3, 2]), 0.25)],
+                2 => vec![(g.cell([9, 1, 4]), 0.0)],
+                _ => vec![],
+            };
+            faces
+        });
+        let l = &p.levels[0];
+        let (lo, hi) = g.interior();
+        let mut covered = vec![0; g.len()];
+        g.for_rows(lo, hi, |start, len| {
+            let mut next = 0;
+            for run in l.runs.of_row(&g, start) {
+                assert_eq!(run.first, next, "runs of a row are consecutive");
+                for k in run.first..run.last {
+                    let i = start + k;
+                    covered[i] += 1;
+                    let unit =
+                        (0..3).all(|d| l.coef[d][i] == 1.0 && l.coef[d][i + g.stride[d]] == 1.0);
+                    assert_eq!(run.uniform, unit, "cell {:?}", g.unflat(i));
+                }
+                next = run.last;
+            }
+            assert_eq!(next, len, "runs end at the row's end");
+        });
+        g.for_range(lo, hi, |i, _| assert_eq!(covered[i], 1));
+        // The closed x boundaries make the end cells of every row non-uniform, the body's rows
+        // have a non-uniform middle run, and most cells take the fast path.
+        let uniform: usize = l
+            .runs
+            .runs
+            .iter()
+            .filter(|r| r.uniform)
+            .map(|r| r.last - r.first)
+            .sum();
+        assert!(
+            uniform >= g.cells() - 2 * 7 * 5 - 8,
+            "{uniform} of {} cells uniform",
+            g.cells()
+        );
+    }
+}
