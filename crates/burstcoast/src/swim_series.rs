@@ -40,6 +40,31 @@ pub fn cycle_means(samples: &[Sample], period: f64, value: impl Fn(&Sample) -> f
     out
 }
 
+/// Mean of thrust − drag − M dU/dt over the samples in `[a, b]`, N/m (`mass` in kg/m), from the raw
+/// samples: the mean of M dU/dt over the interval is exactly M ΔU/Δt, so no filter (and none of its
+/// end transients) enters. Zero for an element split consistent with the body's motion.
+pub fn split_residual(samples: &[Sample], mass: f64, a: f64, b: f64) -> f64 {
+    let inside: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.time >= a && s.time <= b)
+        .collect();
+    let (Some(first), Some(last)) = (inside.first(), inside.last()) else {
+        return f64::NAN;
+    };
+    let span = last.time - first.time;
+    if span <= 0.0 {
+        return f64::NAN;
+    }
+    let net: f64 = inside
+        .windows(2)
+        .map(|w| {
+            let net = |s: &Sample| s.thrust() - s.drag();
+            0.5 * (w[1].time - w[0].time) * (net(w[0]) + net(w[1]))
+        })
+        .sum();
+    net / span - mass * (last.speed - first.speed) / span
+}
+
 /// The processed series.
 pub struct Series {
     samples: Vec<Sample>,
@@ -276,10 +301,7 @@ impl Series {
         let power = cycle_means(&self.samples, period, Sample::power);
         let thrust = cycle_means(&self.samples, period, Sample::thrust);
         let end = last.time;
-        let inertial = self.inertial_force();
-        let split = self.mean_over(end - period, end + 1.0, |k| {
-            self.thrust_f[k] - self.drag_f[k] - inertial[k]
-        });
+        let split = split_residual(&self.samples, self.mass, end - period, end);
         let late = (0.8 * end, end + 1.0);
         let period = 1.0 / self.frequency;
         let burst_end = self.stop.min(end);
@@ -598,4 +620,39 @@ pub fn write_glide_plot(points: &[(f64, f64)], fit: &GlideCurve, dir: &Path) -> 
     };
     write_png(&fig, &dir.join("glide.png"))?;
     crate::output::write_atomic(&dir.join("glide.svg"), crate::plot::svg(&fig)?.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Samples of a body accelerating at `accel` m/s² whose split reports `excess` N/m more net
+    /// thrust than that takes, at uneven steps.
+    fn accelerating(mass: f64, accel: f64, excess: f64) -> Vec<Sample> {
+        let mut t = 0.0;
+        (0..200)
+            .map(|k| {
+                let s = Sample {
+                    time: t,
+                    speed: 0.01 + accel * t,
+                    pressure_thrust: mass * accel + excess + 0.004 * (k as f64).sin(),
+                    pressure_drag: 0.004 * (k as f64).sin(),
+                    ..Sample::default()
+                };
+                t += 1e-3 * (1.0 + 0.5 * ((k % 3) as f64));
+                s
+            })
+            .collect()
+    }
+
+    #[test]
+    fn split_residual_is_the_excess_of_net_thrust_over_mass_times_acceleration() {
+        let mass = 0.023;
+        let samples = accelerating(mass, 0.4, 0.003);
+        let r = split_residual(&samples, mass, 0.05, 0.25);
+        assert!((r - 0.003).abs() < 1e-12, "{r}");
+        let consistent = accelerating(mass, 0.4, 0.0);
+        assert!(split_residual(&consistent, mass, 0.05, 0.25).abs() < 1e-12);
+        assert!(split_residual(&samples, mass, 5.0, 6.0).is_nan());
+    }
 }
