@@ -71,11 +71,7 @@ impl<const D: usize> Immersed<D> {
                         [0.0; D]
                     };
                     let v = b.velocity(x, t)[a];
-                    // The neighbours' body velocities enter only through the first moment.
                     let v_nb = std::array::from_fn(|j| {
-                        if m1 == 0.0 {
-                            return [v, v];
-                        }
                         let mut lo_x = x;
                         let mut hi_x = x;
                         lo_x[j] -= grid.h;

@@ -10,11 +10,10 @@ use std::f64::consts::PI;
 pub trait Body<const D: usize>: Send + Sync {
     /// Signed distance from `x` to the surface at time `t`: negative inside (length units).
     fn distance(&self, x: [f64; D], t: f64) -> f64;
-    /// [`Body::distance`] where it is below `r` in magnitude; elsewhere any value ≥ `r` (the point
-    /// is outside and at least `r` away). Lets a shape skip the exact search far from its surface;
-    /// the default is the exact distance.
-    fn distance_within(&self, x: [f64; D], t: f64, r: f64) -> f64 {
-        let _ = r;
+    /// Equals [`Body::distance`] wherever that is below `r` (every point inside the body included);
+    /// elsewhere any value ≥ `r`. Lets a shape skip the exact search far outside its surface; the
+    /// default is the exact distance.
+    fn distance_within(&self, x: [f64; D], t: f64, _r: f64) -> f64 {
         self.distance(x, t)
     }
     /// Body velocity at `x` and time `t` (velocity units); only read inside and near the body.

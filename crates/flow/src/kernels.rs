@@ -115,7 +115,7 @@ fn fold_rows<const D: usize, R: Copy + Send + Sync>(
 /// Calls `f(block_lo, block_hi, chunk, base)` for consecutive blocks of `planes` planes (of the
 /// outermost direction) of the box `lo..hi`, in parallel over blocks; `chunk` is the part of `out`
 /// holding those planes, starting at flat index `base`. The partition does not depend on the thread
-/// count, so neither do the results.
+/// count, so neither do the results. `planes` must be at least 1.
 pub fn par_plane_blocks<const D: usize>(
     grid: &Grid<D>,
     out: &mut [f64],
@@ -124,6 +124,7 @@ pub fn par_plane_blocks<const D: usize>(
     planes: usize,
     f: impl Fn([usize; D], [usize; D], &mut [f64], usize) + Sync,
 ) {
+    assert!(planes > 0, "blocks of at least one plane");
     let outer = D - 1;
     let plane = grid.stride[outer];
     if (0..D).any(|d| lo[d] >= hi[d]) {

@@ -244,6 +244,18 @@ mod tests {
         })
     }
 
+    /// One face flux with the upwind cells chosen by a branch (the plain form of [`flux_row`]).
+    fn face_flux(ua: &[f64], ub: &[f64], j: usize, sa: usize, sb: usize, nu_h: f64) -> f64 {
+        let vel = 0.5 * (ub[j - sa] + ub[j]);
+        let (lo, hi) = (ua[j - sb], ua[j]);
+        let (far, up, down) = if vel > 0.0 {
+            (ua[j - 2 * sb], lo, hi)
+        } else {
+            (ua[j + sb], hi, lo)
+        };
+        vel * bounded_quick(far, up, down) - nu_h * (hi - lo)
+    }
+
     /// The right-hand side face by face, every flux evaluated where it is needed: the definition
     /// the blocked, carried and vectorised [`rhs`] must reproduce to the bit.
     fn rhs_by_faces<const D: usize>(
@@ -255,9 +267,7 @@ mod tests {
         let inv_h = 1.0 / g.h;
         let nu_h = nu * inv_h;
         let flux = |a: usize, b: usize, j: usize| {
-            let mut one = [0.0];
-            flux_row(&u[a], &u[b], j, g.stride[a], g.stride[b], nu_h, &mut one);
-            one[0]
+            face_flux(&u[a], &u[b], j, g.stride[a], g.stride[b], nu_h)
         };
         std::array::from_fn(|a| {
             let mut r = g.zeros();
@@ -297,6 +307,13 @@ mod tests {
         let mut walls = Boundaries::<3>::periodic();
         walls.sides[0] = [Side::NoSlip, Side::Slip];
         check_against_faces([11, 6, 10], walls);
+        // Walls in the outermost direction move where the blocks start.
+        let mut floor = Boundaries::<3>::periodic();
+        floor.sides[2] = [Side::NoSlip, Side::NoSlip];
+        check_against_faces([8, 5, 19], floor);
+        let mut channel = Boundaries::<2>::periodic();
+        channel.sides[1] = [Side::Slip, Side::NoSlip];
+        check_against_faces([10, 17], channel);
     }
 
     #[cfg(target_arch = "x86_64")]

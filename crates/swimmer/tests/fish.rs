@@ -224,6 +224,16 @@ fn distance_is_exact_against_brute_force() {
         let b = brute_distance(&poly, x);
         assert!((d - b).abs() <= 1e-15, "at {x:?}: {d} vs {b}");
         inside += usize::from(d < 0.0);
+        // The bounded search: the same bits below the bound (every interior point included), at
+        // least the bound beyond it; bounds from a fraction of a cell to a tenth of the body.
+        for r in [1e-5 * LENGTH, 0.01 * LENGTH, 0.1 * LENGTH] {
+            let w = fish.distance_within(x, fish.time(), r);
+            if d < r {
+                assert_eq!(w.to_bits(), d.to_bits(), "at {x:?}, r = {r}: {w} vs {d}");
+            } else {
+                assert!(w >= r, "at {x:?}, r = {r}: {w} below the bound (distance {d})");
+            }
+        }
     }
     assert!(inside > 100, "only {inside} samples inside");
     // Far away the distance is the distance to the nearest vertex, give or take a segment.
