@@ -142,25 +142,25 @@ impl<const D: usize> Runner<D> {
         let mut snapshots = Vec::new();
         let mut resumed_from = None;
         let mut last_checkpoint = None;
-        if args.resume {
-            if let Some((path, ckpt)) = latest_checkpoint(&dir, &hash, D)? {
-                let mut fields = ckpt.fields;
-                let p = fields.pop().unwrap_or_default();
-                let u: [Vec<f64>; D] = fields
-                    .try_into()
-                    .map_err(|_| anyhow!("{}: holds the wrong number of fields", path.display()))?;
-                sim.restore(u, p, ckpt.time, ckpt.step, ckpt.dt)
-                    .map_err(|e| anyhow!("{}: {e}", path.display()))?;
-                let text = std::fs::read_to_string(dir.forces())
-                    .map_err(|e| anyhow!("{}: cannot read: {e}", dir.forces().display()))?;
-                log.load(&text, ckpt.step)?;
-                if let Ok(text) = std::fs::read_to_string(dir.collection()) {
-                    snapshots = vtk::read_collection(&text);
-                    snapshots.retain(|s| s.step <= ckpt.step);
-                }
-                resumed_from = Some(ckpt.step);
-                last_checkpoint = Some(path);
+        if args.resume
+            && let Some((path, ckpt)) = latest_checkpoint(&dir, &hash, D)?
+        {
+            let mut fields = ckpt.fields;
+            let p = fields.pop().unwrap_or_default();
+            let u: [Vec<f64>; D] = fields
+                .try_into()
+                .map_err(|_| anyhow!("{}: holds the wrong number of fields", path.display()))?;
+            sim.restore(u, p, ckpt.time, ckpt.step, ckpt.dt)
+                .map_err(|e| anyhow!("{}: {e}", path.display()))?;
+            let text = std::fs::read_to_string(dir.forces())
+                .map_err(|e| anyhow!("{}: cannot read: {e}", dir.forces().display()))?;
+            log.load(&text, ckpt.step)?;
+            if let Ok(text) = std::fs::read_to_string(dir.collection()) {
+                snapshots = vtk::read_collection(&text);
+                snapshots.retain(|s| s.step <= ckpt.step);
             }
+            resumed_from = Some(ckpt.step);
+            last_checkpoint = Some(path);
         }
         let volumes: Vec<ControlVolume<D>> = problem
             .bodies

@@ -231,7 +231,10 @@ fn distance_is_exact_against_brute_force() {
             if d < r {
                 assert_eq!(w.to_bits(), d.to_bits(), "at {x:?}, r = {r}: {w} vs {d}");
             } else {
-                assert!(w >= r, "at {x:?}, r = {r}: {w} below the bound (distance {d})");
+                assert!(
+                    w >= r,
+                    "at {x:?}, r = {r}: {w} below the bound (distance {d})"
+                );
             }
         }
     }
