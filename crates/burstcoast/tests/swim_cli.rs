@@ -88,6 +88,17 @@ fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
         "the integral of M dU/dt ({}) must give the speed change ({gained})",
         impulse / mass
     );
+    // Energy bookkeeping: the energy column is the time integral of the power column.
+    let (power, energy) = (col("power_W_m"), col("energy_J_m"));
+    let spent: f64 = rows
+        .windows(2)
+        .map(|w| 0.5 * (w[0][power] + w[1][power]) * (w[1][t] - w[0][t]))
+        .sum();
+    let e = rows[rows.len() - 1][energy] - rows[0][energy];
+    assert!(
+        (spent - e).abs() <= 1e-6 * e.abs(),
+        "∫P dt = {spent} J/m against E = {e} J/m"
+    );
     for f in [
         "vorticity.gif",
         "plots/fig4a_body_axis.png",
@@ -104,6 +115,71 @@ fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
     );
     let gif = std::fs::read(out.join("vorticity.gif")).unwrap();
     assert_eq!(&gif[..3], b"GIF");
+}
+
+/// Mean speed (m/s) and split residual (mean thrust − drag − M ΔU/Δt, N/m) over `[a, b]` of a
+/// finished run, from its raw samples.
+fn speed_and_split(out: &std::path::Path, a: f64, b: f64) -> (f64, f64) {
+    let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|c| *c == name).unwrap();
+    let (t, u, th, dr) = (
+        col("time_s"),
+        col("speed_m_s"),
+        col("thrust_N_m"),
+        col("drag_N_m"),
+    );
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(2)
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .filter(|r: &Vec<f64>| r[t] >= a && r[t] <= b)
+        .collect();
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let mass = summary["mass_kg_m"].as_f64().unwrap();
+    let (first, last) = (&rows[0], &rows[rows.len() - 1]);
+    let span = last[t] - first[t];
+    let mean = |k: usize| -> f64 {
+        rows.windows(2)
+            .map(|w| 0.5 * (w[0][k] + w[1][k]) * (w[1][t] - w[0][t]))
+            .sum::<f64>()
+            / span
+    };
+    let net = mean(th) - mean(dr);
+    (mean(u), net - mass * (last[u] - first[u]) / span)
+}
+
+#[test]
+fn refining_the_grid_speeds_the_fish_up_and_shrinks_its_thrust_drag_split_residual() {
+    // Three tail beats from rest at 52, 64 and 80 cells per body length; the third beat compared
+    // (measured: 1.14 / 1.29 / 1.43 L/s, residual 0.0064 / 0.0055 / 0.0048 N/m). The full-length study
+    // with the limits h → 0 is in docs/VALIDATION.md.
+    let dir = scratch("swim-refine");
+    let burst = BOUT
+        .replace("stop = 0.1\nramp = 0.02\n", "")
+        .replace("duration = 0.16", "duration = 0.3")
+        .replace("field_times = [0.05]", "field_times = []")
+        .replace("picture_interval = 0.01", "picture_interval = 0.1");
+    let mut results = Vec::new();
+    for n in [52, 64, 80] {
+        let sub = dir.join(format!("n{n}"));
+        std::fs::create_dir_all(&sub).unwrap();
+        let text = burst.replace("cells_per_length = 52", &format!("cells_per_length = {n}"));
+        let case = write_case(&sub, &text);
+        let out = sub.join("out");
+        run_ok(&case, &out, &[]);
+        results.push((n as f64, speed_and_split(&out, 0.2, 0.3)));
+    }
+    let (u, r): (Vec<f64>, Vec<f64>) = results.iter().map(|&(_, ur)| ur).unzip();
+    assert!(
+        u[0] < u[1] && u[1] < u[2],
+        "speed must rise with resolution: {results:?}"
+    );
+    assert!(
+        r[0] > r[1] && r[1] > r[2] && r[2] > 0.0,
+        "the split residual must shrink with resolution: {results:?}"
+    );
 }
 
 #[test]
