@@ -150,6 +150,62 @@ pub fn par_plane_blocks<const D: usize>(
     }
 }
 
+/// Sets `out[i] = f(i)` over the box and returns the sum of `weigh(i, out[i])`, in one pass; the
+/// sum is reduced as [`par_sum`] reduces (cells, rows, then planes in order), so it is
+/// thread-count independent and equal to `par_sum` over the filled values.
+pub fn par_fill_sum<const D: usize, const K: usize>(
+    grid: &Grid<D>,
+    out: &mut [f64],
+    lo: [usize; D],
+    hi: [usize; D],
+    f: impl Fn(usize) -> f64 + Sync,
+    weigh: impl Fn(usize, f64) -> [f64; K] + Sync,
+) -> [f64; K] {
+    let outer = D - 1;
+    let plane = grid.stride[outer];
+    let (lo_o, hi_o) = (lo[outer], hi[outer]);
+    let work = |(k, chunk): (usize, &mut [f64])| {
+        let base = k * plane;
+        let mut plo = lo;
+        let mut phi = hi;
+        plo[outer] = k;
+        phi[outer] = k + 1;
+        let mut s = [0.0; K];
+        grid.for_rows(plo, phi, |start, len| {
+            for i in start..start + len {
+                let v = f(i);
+                chunk[i - base] = v;
+                let w = weigh(i, v);
+                for c in 0..K {
+                    s[c] += w[c];
+                }
+            }
+        });
+        s
+    };
+    let in_box = |(k, _): &(usize, &mut [f64])| *k >= lo_o && *k < hi_o;
+    let partial: Vec<[f64; K]> = if parallel(&lo, &hi) {
+        out.par_chunks_mut(plane)
+            .enumerate()
+            .filter(in_box)
+            .map(work)
+            .collect()
+    } else {
+        out.chunks_mut(plane)
+            .enumerate()
+            .filter(in_box)
+            .map(work)
+            .collect()
+    };
+    let mut s = [0.0; K];
+    for p in partial {
+        for c in 0..K {
+            s[c] += p[c];
+        }
+    }
+    s
+}
+
 /// Sum of `f(i)` over the box, reduced plane by plane in a fixed order (thread-count independent).
 pub fn par_sum<const D: usize, const K: usize>(
     grid: &Grid<D>,

@@ -8,7 +8,9 @@
 //! integrated form with unit spacing, `Σ_faces c (x_nb − x) = b`.
 
 use crate::grid::{GHOST, Grid};
-use crate::kernels::{SharedSlice, at, colour_planes, par_fill, par_rows_max, par_sum};
+use crate::kernels::{
+    SharedSlice, at, colour_planes, par_fill, par_fill_sum, par_rows_max, par_sum,
+};
 use rayon::prelude::*;
 
 /// One level of the hierarchy.
@@ -131,22 +133,51 @@ impl<const D: usize> Poisson<D> {
     /// Solves `A x = b` on the finest level to `max|b − A x| ≤ tol`, from the initial guess in `x`.
     ///
     /// Both must have the finest grid's padded length. `b` is first made compatible with the singular
-    /// (Neumann/periodic) operator by removing its
-    /// mean over the active cells.
+    /// (Neumann/periodic) operator by removing its mean over the active cells.
     pub fn solve(&mut self, x: &mut Vec<f64>, b: &mut Vec<f64>, tol: f64) -> SolveStats {
+        let l0 = &self.levels[0];
+        let (lo, hi) = l0.grid.interior();
+        let sums = par_sum(&l0.grid, lo, hi, |i| l0.active(i, b[i]));
+        self.solve_from(x, b, sums, tol)
+    }
+
+    /// [`Poisson::solve`] for the right-hand side `source(i)` of every interior cell, written into
+    /// `b` in the same pass that sums it for the mean (one pass fewer than filling `b` first).
+    pub fn solve_source(
+        &mut self,
+        x: &mut Vec<f64>,
+        b: &mut Vec<f64>,
+        source: impl Fn(usize) -> f64 + Sync,
+        tol: f64,
+    ) -> SolveStats {
+        let l0 = &self.levels[0];
+        let (lo, hi) = l0.grid.interior();
+        let sums = par_fill_sum(&l0.grid, b, lo, hi, source, |i, v| l0.active(i, v));
+        self.solve_from(x, b, sums, tol)
+    }
+
+    /// The V-cycles of a solve whose right-hand side `b` sums to `sum` over `count` active cells
+    /// (`[sum, count]`); the mean is removed in the pass that measures the first residual.
+    fn solve_from(
+        &mut self,
+        x: &mut Vec<f64>,
+        b: &mut Vec<f64>,
+        [sum, count]: [f64; 2],
+        tol: f64,
+    ) -> SolveStats {
         let l0 = &mut self.levels[0];
-        l0.remove_mean(b);
         // The finest level works on the caller's arrays (swapped in, not copied).
         std::mem::swap(&mut l0.x, x);
         std::mem::swap(&mut l0.b, b);
+        let mean = (count > 0.0).then(|| sum / count);
         let mut stats = SolveStats {
             cycles: 0,
-            residual: self.levels[0].residual(),
+            residual: l0.largest_residual(mean),
         };
         while stats.residual > tol && stats.cycles < self.max_cycles {
             self.vcycle(0);
             stats.cycles += 1;
-            stats.residual = self.levels[0].residual();
+            stats.residual = self.levels[0].largest_residual(None);
         }
         std::mem::swap(&mut self.levels[0].x, x);
         std::mem::swap(&mut self.levels[0].b, b);
@@ -271,6 +302,59 @@ impl<const D: usize> Level<D> {
             m
         });
         self.r = r;
+        self.x = x;
+        m
+    }
+
+    /// `[value, 1]` for an active cell, zeros for an inactive one: the terms of the active mean.
+    #[inline(always)]
+    fn active(&self, i: usize, value: f64) -> [f64; 2] {
+        if self.inv_diag[i] > 0.0 {
+            [value, 1.0]
+        } else {
+            [0.0, 0.0]
+        }
+    }
+
+    /// The largest `|b − A x|` over active cells, without storing the residual; with `mean`, `b`
+    /// first loses it on active cells and is zeroed on inactive ones, in the same pass.
+    fn largest_residual(&mut self, mean: Option<f64>) -> f64 {
+        let mut x = std::mem::take(&mut self.x);
+        self.wrap(&mut x);
+        let (lo, hi) = self.grid.interior();
+        let mut b = std::mem::take(&mut self.b);
+        let g = &self.grid;
+        let m = par_rows_max(g, &mut b, lo, hi, |start, row| {
+            let mut m: f64 = 0.0;
+            for run in self.runs.of_row(g, start) {
+                let first = start + run.first;
+                for (k, bi) in row[run.first..run.last].iter_mut().enumerate() {
+                    let i = first + k;
+                    let active = run.uniform || at(&self.inv_diag, i) > 0.0;
+                    if let Some(mean) = mean {
+                        *bi = if active { *bi - mean } else { 0.0 };
+                    }
+                    if !active {
+                        continue;
+                    }
+                    let r = if run.uniform {
+                        let xi = at(&x, i);
+                        let mut s = 0.0;
+                        for d in 0..D {
+                            let st = g.stride[d];
+                            s += (at(&x, i + st) - xi) + (at(&x, i - st) - xi);
+                        }
+                        *bi - s
+                    } else {
+                        *bi - self.apply(&x, i)
+                    };
+                    let a = r.abs();
+                    m = if a > m { a } else { m };
+                }
+            }
+            m
+        });
+        self.b = b;
         self.x = x;
         m
     }
@@ -691,5 +775,30 @@ mod tests {
             "{uniform} of {} cells uniform",
             g.cells()
         );
+    }
+
+    #[test]
+    fn solving_for_a_source_equals_filling_the_right_hand_side_first() {
+        let g = Grid::new([24, 17], 1.0, [0.0; 2]).unwrap();
+        let mut p = Poisson::new(&g, [false, true]);
+        p.set_coefficients(|d| {
+            if d == 0 {
+                vec![(g.cell([7, 5]), 0.3)]
+            } else {
+                vec![]
+            }
+        });
+        let source = |i: usize| ((i * 37) % 101) as f64 / 50.0 - 1.0;
+        let (lo, hi) = g.interior();
+        let mut b1 = g.zeros();
+        g.for_range(lo, hi, |i, _| b1[i] = source(i));
+        let mut x1 = g.zeros();
+        let s1 = p.solve(&mut x1, &mut b1, 1e-8);
+        let (mut x2, mut b2) = (g.zeros(), g.zeros());
+        let s2 = p.solve_source(&mut x2, &mut b2, source, 1e-8);
+        assert!(s1.cycles > 2 && s1.residual <= 1e-8);
+        assert_eq!(s1, s2);
+        assert!(x1.iter().zip(&x2).all(|(a, b)| a.to_bits() == b.to_bits()));
+        assert!(b1.iter().zip(&b2).all(|(a, b)| a.to_bits() == b.to_bits()));
     }
 }

@@ -376,18 +376,19 @@ impl<const D: usize> Simulation<D> {
     /// Projects `u` with time factor `dt`: solves for the pressure and removes its gradient.
     fn project(&mut self, dt: f64) -> SolveStats {
         let g = self.grid.clone();
-        let (lo, hi) = g.interior();
         let u = &self.u;
         let scale = g.h / dt;
-        par_fill(&g, &mut self.source, lo, hi, |i| {
+        let divergence = |i: usize| {
             let mut div = 0.0;
             for (d, ud) in u.iter().enumerate() {
                 div += ud[i + g.stride[d]] - ud[i];
             }
             div * scale
-        });
+        };
         let tol = self.settings.pressure_tolerance * self.settings.velocity_scale * scale;
-        let stats = self.poisson.solve(&mut self.p, &mut self.source, tol);
+        let stats = self
+            .poisson
+            .solve_source(&mut self.p, &mut self.source, divergence, tol);
         let mut p = std::mem::take(&mut self.p);
         self.bc.fill_scalar(&g, &mut p);
         let k = dt / g.h;
