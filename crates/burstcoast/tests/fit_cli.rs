@@ -1,27 +1,15 @@
 //! `burstcoast database fit` end to end on synthetic databases: the files and plots written, the fitted
 //! rate, and the one-line error that writes nothing when the database has no burst time series.
 
+mod cli;
 mod synthetic;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use cli::{burstcoast, scratch};
+use std::path::Path;
 
 use gait::database::BurstEntry;
 use gait::{Database, surrogate};
 use synthetic::{with_series, write};
-
-fn burstcoast(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_burstcoast"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("burstcoast-fit-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).expect("written")).expect("JSON")
@@ -41,7 +29,7 @@ const PANELS: [&str; 9] = [
 
 #[test]
 fn fit_writes_the_tables_the_json_and_every_panel_into_database_fit() {
-    let dir = scratch("3d");
+    let dir = scratch("fit-3d");
     write(&with_series(surrogate::paper().expect("builds"), 4.2), &dir);
     let run = burstcoast(&["database", "fit", dir.to_str().expect("utf-8")]);
     assert!(
@@ -126,7 +114,7 @@ fn a_two_dimensional_database_with_thrust_gets_per_depth_units_and_the_thrust_ma
         base.glide_drag.clone(),
     )
     .expect("valid");
-    let dir = scratch("2d");
+    let dir = scratch("fit-2d");
     write(&with_series(db, 7.5), &dir.join("db"));
     let out = dir.join("elsewhere");
     let run = burstcoast(&[
@@ -160,7 +148,7 @@ fn a_two_dimensional_database_with_thrust_gets_per_depth_units_and_the_thrust_ma
 
 #[test]
 fn a_database_without_series_is_refused_in_one_line_and_nothing_is_written() {
-    let dir = scratch("noseries");
+    let dir = scratch("fit-noseries");
     write(&surrogate::paper().expect("builds"), &dir);
     let run = burstcoast(&["database", "fit", dir.to_str().expect("utf-8")]);
     assert_eq!(run.status.code(), Some(2));

@@ -1,24 +1,12 @@
 //! `burstcoast gait` end to end: the JSON shape, the files written, and one-line errors that write nothing.
 
-use std::path::PathBuf;
-use std::process::Command;
+mod cli;
 
-fn burstcoast(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_burstcoast"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("burstcoast-gait-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
+use cli::{burstcoast, scratch};
 
 #[test]
 fn optimize_prints_the_documented_json_and_writes_tables_and_figures() {
-    let out = scratch("optimize");
+    let out = scratch("gait-optimize");
     let o = out.to_str().expect("utf-8 path");
     let run = burstcoast(&[
         "gait",
@@ -89,7 +77,7 @@ fn optimize_prints_the_documented_json_and_writes_tables_and_figures() {
 
 #[test]
 fn assemble_writes_the_series_of_a_valid_gait_and_refuses_a_short_one() {
-    let out = scratch("assemble");
+    let out = scratch("gait-assemble");
     let o = out.to_str().expect("utf-8 path");
     let ok = burstcoast(&[
         "gait",
@@ -149,7 +137,7 @@ fn assemble_writes_the_series_of_a_valid_gait_and_refuses_a_short_one() {
 
 #[test]
 fn a_malformed_database_gets_one_line_and_nothing_is_written() {
-    let db = scratch("bad-db");
+    let db = scratch("gait-bad-db");
     let exported = burstcoast(&[
         "gait",
         "export",
@@ -168,7 +156,7 @@ fn a_malformed_database_gets_one_line_and_nothing_is_written() {
         .expect("manifest")
         .replacen("\"schema_version\": 2", "\"schema_version\": 7", 1);
     std::fs::write(&manifest, text).expect("edit");
-    let out = scratch("bad-out");
+    let out = scratch("gait-bad-out");
     let run = burstcoast(&[
         "gait",
         "optimize",

@@ -2,27 +2,15 @@
 //! external references or clashing ids, reachable and unreachable speeds, the surrogate without series,
 //! byte-identical reruns, and one-line errors that write nothing.
 
+mod cli;
 mod synthetic;
 
+use cli::{burstcoast, scratch};
 use std::collections::BTreeSet;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use gait::surrogate;
 use synthetic::{with_series, write};
-
-fn burstcoast(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_burstcoast"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("burstcoast-report-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
-}
 
 fn utf8(path: &Path) -> &str {
     path.to_str().expect("utf-8 path")
@@ -77,7 +65,7 @@ fn assert_self_contained(html: &str) {
 
 #[test]
 fn a_build_folder_with_series_gets_every_section_inline_figures_and_the_unreachable_speed() {
-    let dir = scratch("build");
+    let dir = scratch("report-build");
     let db_dir = dir.join("db");
     write(
         &with_series(surrogate::paper().expect("builds"), 6.49),
@@ -207,7 +195,7 @@ fn a_build_folder_with_series_gets_every_section_inline_figures_and_the_unreacha
 
 #[test]
 fn the_surrogate_has_no_fig5_says_so_and_two_runs_give_the_same_page() {
-    let dir = scratch("paper");
+    let dir = scratch("report-paper");
     let out = dir.join("report");
     let first = burstcoast(&["report", "paper", "--out", utf8(&out)]);
     assert!(
@@ -242,7 +230,7 @@ fn the_surrogate_has_no_fig5_says_so_and_two_runs_give_the_same_page() {
 
 #[test]
 fn no_reachable_speed_still_writes_the_page_and_says_so() {
-    let dir = scratch("unreachable");
+    let dir = scratch("report-unreachable");
     let out = dir.join("report");
     let run = burstcoast(&["report", "paper", "--out", utf8(&out), "--speeds", "50,60"]);
     let stderr = String::from_utf8_lossy(&run.stderr);
@@ -258,7 +246,7 @@ fn no_reachable_speed_still_writes_the_page_and_says_so() {
 
 #[test]
 fn bad_input_is_one_line_exit_2_and_nothing_written() {
-    let dir = scratch("bad");
+    let dir = scratch("report-bad");
     let malformed = dir.join("malformed");
     put(&malformed.join("manifest.json"), "{ not json");
     let missing = dir.join("missing");
