@@ -80,35 +80,50 @@ fn fold_rows<const D: usize, R: Copy + Send + Sync>(
     zero: R,
     combine: impl Fn(R, R) -> R + Sync + Send,
 ) -> R {
-    let outer = D - 1;
-    let plane = grid.stride[outer];
-    let (lo_o, hi_o) = (lo[outer], hi[outer]);
-    let work = |(k, chunk): (usize, &mut [f64])| {
-        let base = k * plane;
-        let mut plo = lo;
-        let mut phi = hi;
-        plo[outer] = k;
-        phi[outer] = k + 1;
+    let partial = plane_partials(grid, out, lo, hi, |plo, phi, chunk, base| {
         let mut acc = zero;
         grid.for_rows(plo, phi, |start, len| {
             let r = f(start, &mut chunk[start - base..start - base + len]);
             acc = combine(acc, r);
         });
         acc
+    });
+    partial.into_iter().fold(zero, &combine)
+}
+
+/// `work(plane_lo, plane_hi, chunk, base)` for every plane of the box (of the outermost direction),
+/// in parallel over planes; `chunk` is that plane of `out`, starting at flat index `base`. The
+/// results come back in plane order, whatever the thread count.
+fn plane_partials<const D: usize, R: Send>(
+    grid: &Grid<D>,
+    out: &mut [f64],
+    lo: [usize; D],
+    hi: [usize; D],
+    work: impl Fn([usize; D], [usize; D], &mut [f64], usize) -> R + Sync,
+) -> Vec<R> {
+    let outer = D - 1;
+    let plane = grid.stride[outer];
+    let (lo_o, hi_o) = (lo[outer], hi[outer]);
+    let one = |(k, chunk): (usize, &mut [f64])| {
+        let mut plo = lo;
+        let mut phi = hi;
+        plo[outer] = k;
+        phi[outer] = k + 1;
+        work(plo, phi, chunk, k * plane)
     };
     let in_box = |(k, _): &(usize, &mut [f64])| *k >= lo_o && *k < hi_o;
     if parallel(&lo, &hi) {
         out.par_chunks_mut(plane)
             .enumerate()
             .filter(in_box)
-            .map(work)
-            .reduce(|| zero, &combine)
+            .map(one)
+            .collect()
     } else {
         out.chunks_mut(plane)
             .enumerate()
             .filter(in_box)
-            .map(work)
-            .fold(zero, &combine)
+            .map(one)
+            .collect()
     }
 }
 
@@ -161,15 +176,7 @@ pub fn par_fill_sum<const D: usize, const K: usize>(
     f: impl Fn(usize) -> f64 + Sync,
     weigh: impl Fn(usize, f64) -> [f64; K] + Sync,
 ) -> [f64; K] {
-    let outer = D - 1;
-    let plane = grid.stride[outer];
-    let (lo_o, hi_o) = (lo[outer], hi[outer]);
-    let work = |(k, chunk): (usize, &mut [f64])| {
-        let base = k * plane;
-        let mut plo = lo;
-        let mut phi = hi;
-        plo[outer] = k;
-        phi[outer] = k + 1;
+    let partial = plane_partials(grid, out, lo, hi, |plo, phi, chunk, base| {
         let mut s = [0.0; K];
         grid.for_rows(plo, phi, |start, len| {
             for i in start..start + len {
@@ -182,21 +189,7 @@ pub fn par_fill_sum<const D: usize, const K: usize>(
             }
         });
         s
-    };
-    let in_box = |(k, _): &(usize, &mut [f64])| *k >= lo_o && *k < hi_o;
-    let partial: Vec<[f64; K]> = if parallel(&lo, &hi) {
-        out.par_chunks_mut(plane)
-            .enumerate()
-            .filter(in_box)
-            .map(work)
-            .collect()
-    } else {
-        out.chunks_mut(plane)
-            .enumerate()
-            .filter(in_box)
-            .map(work)
-            .collect()
-    };
+    });
     let mut s = [0.0; K];
     for p in partial {
         for c in 0..K {
