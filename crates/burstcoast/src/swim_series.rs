@@ -55,14 +55,12 @@ pub fn split_residual(samples: &[Sample], mass: f64, a: f64, b: f64) -> f64 {
     if span <= 0.0 {
         return f64::NAN;
     }
-    let net: f64 = inside
+    let net = |s: &Sample| s.thrust() - s.drag();
+    let impulse: f64 = inside
         .windows(2)
-        .map(|w| {
-            let net = |s: &Sample| s.thrust() - s.drag();
-            0.5 * (w[1].time - w[0].time) * (net(w[0]) + net(w[1]))
-        })
+        .map(|w| 0.5 * (w[1].time - w[0].time) * (net(w[0]) + net(w[1])))
         .sum();
-    net / span - mass * (last.speed - first.speed) / span
+    impulse / span - mass * (last.speed - first.speed) / span
 }
 
 /// The processed series.

@@ -397,11 +397,7 @@ impl Fish {
                 angular_velocity: p.angular_velocity,
             })
             .collect();
-        let reach = 2.0
-            * deformation
-                .half_widths
-                .iter()
-                .fold(0.0, |m: f64, &w| m.max(w));
+        let reach = 2.0 * shape.length * shape.profile.max_half_width();
         let bounds = poly.iter().fold(
             ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
             |(lo, hi), q| {
