@@ -65,7 +65,23 @@ fn flux_row(ua: &[f64], ub: &[f64], j0: usize, sa: usize, sb: usize, nu_h: f64, 
     }
 }
 
-/// `r_a = −∇·(u u_a) + ν ∇² u_a` on the update range of every component (kinematic, per unit mass).
+/// What [`rhs`] writes at each face it advances.
+#[derive(Clone, Copy)]
+pub enum Output<'a, const D: usize> {
+    /// The rate `r_a` itself (velocity per time).
+    Rate,
+    /// `base_a + dt r_a`: the velocity after an explicit step of `dt` (time) from `base`, formed as
+    /// the rate is written, so a step needs no pass of its own (same bits as forming it afterwards).
+    Step {
+        /// The field the step starts from.
+        base: &'a [Vec<f64>; D],
+        /// The step (time).
+        dt: f64,
+    },
+}
+
+/// `r_a = −∇·(u u_a) + ν ∇² u_a` (kinematic, per unit mass), or the explicit step `output` asks for,
+/// on the update range of every component; `out` is left alone elsewhere.
 ///
 /// Every face flux is evaluated once per block of planes and carried along the row (direction 0),
 /// to the next row (the directions in between) and to the next plane (the outermost direction).
@@ -74,12 +90,13 @@ pub fn rhs<const D: usize>(
     bc: &Boundaries<D>,
     nu: f64,
     u: &[Vec<f64>; D],
-    r: &mut [Vec<f64>; D],
+    output: Output<'_, D>,
+    out: &mut [Vec<f64>; D],
 ) {
     let inv_h = 1.0 / grid.h;
     let nu_h = nu * inv_h;
     let vectors = Vectors::detect();
-    for (a, ra) in r.iter_mut().enumerate() {
+    for (a, ra) in out.iter_mut().enumerate() {
         let (lo, hi) = update_range(grid, bc, a);
         par_plane_blocks(
             grid,
@@ -96,6 +113,7 @@ pub fn rhs<const D: usize>(
                     hi: bhi,
                     nu_h,
                     inv_h,
+                    output,
                 };
                 match vectors {
                     #[cfg(target_arch = "x86_64")]
@@ -150,6 +168,7 @@ struct Block<'a, const D: usize> {
     hi: [usize; D],
     nu_h: f64,
     inv_h: f64,
+    output: Output<'a, D>,
 }
 
 impl<const D: usize> Block<'_, D> {
@@ -167,7 +186,7 @@ impl<const D: usize> Block<'_, D> {
         self.run(chunk, base);
     }
 
-    /// Writes the right-hand side of the block's box into `chunk` (which starts at flat index
+    /// Writes the block's output (the rate or the step) over its box into `chunk` (which starts at flat index
     /// `base`). `cache[b]` holds, for every row position in the directions between 1 and `b`, the
     /// flux through the low `b`-face of the current row: the high face of the row before it.
     #[inline(always)]
@@ -209,8 +228,14 @@ impl<const D: usize> Block<'_, D> {
                 slot += (p[b] - lo[b]) * slots;
                 slots *= hi[b] - lo[b];
             }
-            for v in row.iter_mut() {
-                *v *= self.inv_h;
+            match self.output {
+                Output::Rate => row.iter_mut().for_each(|v| *v *= self.inv_h),
+                Output::Step { base, dt } => {
+                    let base = &base[self.a][start..start + len];
+                    for (v, b) in row.iter_mut().zip(base) {
+                        *v = b + dt * (*v * self.inv_h);
+                    }
+                }
             }
             // Next row: the odometer over directions 1..D.
             let mut d = 1;
@@ -287,7 +312,7 @@ mod tests {
         let g = Grid::new(n, 0.1, [0.0; D]).unwrap();
         let u = scrambled(&g);
         let mut r: [Vec<f64>; D] = std::array::from_fn(|_| g.zeros());
-        rhs(&g, &bc, 0.01, &u, &mut r);
+        rhs(&g, &bc, 0.01, &u, Output::Rate, &mut r);
         let expected = rhs_by_faces(&g, &bc, 0.01, &u);
         for a in 0..D {
             let differ = r[a]
@@ -316,6 +341,39 @@ mod tests {
         check_against_faces([10, 17], channel);
     }
 
+    #[test]
+    fn a_step_written_with_the_rate_equals_the_step_formed_from_the_stored_rate() {
+        let g = Grid::new([9, 7, 11], 0.1, [0.0; 3]).unwrap();
+        let mut bc = Boundaries::<3>::periodic();
+        bc.sides[1] = [Side::NoSlip, Side::Slip];
+        let u = scrambled(&g);
+        let base: [Vec<f64>; 3] = std::array::from_fn(|a| u[(a + 1) % 3].clone());
+        let dt = 0.037;
+        let mut rate: [Vec<f64>; 3] = std::array::from_fn(|_| g.zeros());
+        rhs(&g, &bc, 0.01, &u, Output::Rate, &mut rate);
+        let untouched = -7.0;
+        let mut stepped: [Vec<f64>; 3] = std::array::from_fn(|_| vec![untouched; g.len()]);
+        let step = Output::Step { base: &base, dt };
+        rhs(&g, &bc, 0.01, &u, step, &mut stepped);
+        for a in 0..3 {
+            let (lo, hi) = update_range(&g, &bc, a);
+            let mut advanced = vec![false; g.len()];
+            g.for_range(lo, hi, |i, _| advanced[i] = true);
+            for i in 0..g.len() {
+                let expected = if advanced[i] {
+                    base[a][i] + dt * rate[a][i]
+                } else {
+                    untouched
+                };
+                assert_eq!(
+                    stepped[a][i].to_bits(),
+                    expected.to_bits(),
+                    "component {a}, face {i}"
+                );
+            }
+        }
+    }
+
     #[cfg(target_arch = "x86_64")]
     #[test]
     fn vector_versions_give_the_same_bits_as_the_baseline() {
@@ -331,6 +389,7 @@ mod tests {
             hi,
             nu_h: 0.1,
             inv_h: 10.0,
+            output: Output::Rate,
         };
         let mut baseline = g.zeros();
         block.run(&mut baseline, 0);

@@ -11,13 +11,13 @@
 //! of the fluid under its mask (see [`crate::rigid`]); the velocity it reports for the step is the
 //! one of the final, projected field.
 
-use crate::bdim::Immersed;
+use crate::bdim::{BodyFace, Immersed};
 use crate::body::Body;
 use crate::boundary::{Boundaries, Inflow, Side};
 use crate::error::FlowError;
 use crate::grid::Grid;
 use crate::kernels::{par_fill, par_max, par_update};
-use crate::momentum::{rhs, update_range};
+use crate::momentum::{Output, rhs, update_range};
 use crate::multigrid::{Poisson, SolveStats};
 use crate::rigid::{MomentumSystem, RigidVelocity, blend_of_rigid};
 
@@ -274,22 +274,20 @@ impl<const D: usize> Simulation<D> {
         if self.moving {
             self.measure(t1);
         }
-        for a in 0..D {
-            self.u0[a].copy_from_slice(&self.u[a]);
-        }
-        // Predictor.
-        rhs(
-            &self.grid,
-            &self.bc,
-            self.settings.nu,
-            &self.u0,
-            &mut self.r,
-        );
-        self.advance(dt, false);
+        // The field the step starts from becomes u⁰ by a swap, not a copy: the predictor rewrites
+        // every advanced face of u and the boundary conditions the rest.
+        std::mem::swap(&mut self.u, &mut self.u0);
+        let (g, bc, nu) = (&self.grid, &self.bc, self.settings.nu);
+        // Predictor: u = u⁰ + Δt R(u⁰), written as the rate is formed.
+        let step = Output::Step { base: &self.u0, dt };
+        rhs(g, bc, nu, &self.u0, step, &mut self.u);
+        self.blend_predictor(dt);
         let s1 = self.project(dt);
-        // Corrector.
-        rhs(&self.grid, &self.bc, self.settings.nu, &self.u, &mut self.r);
-        self.advance(dt, true);
+        // Corrector: r = u⁰ + Δt R(u¹), the second predicted velocity, then u = ½(u¹ + B(r)).
+        let (g, bc) = (&self.grid, &self.bc);
+        let step = Output::Step { base: &self.u0, dt };
+        rhs(g, bc, nu, &self.u, step, &mut self.r);
+        self.blend_corrector(dt);
         let s2 = self.project(0.5 * dt);
         // The velocity each free body leaves the step with is the momentum under its mask after the
         // projection, which is what carries the pressure impulse of the step.
@@ -305,35 +303,58 @@ impl<const D: usize> Simulation<D> {
         Ok(self.last)
     }
 
-    /// `u ← B(u⁰ + Δt r)` (predictor) or `u ← ½(u + B(u⁰ + Δt r))` (corrector), then boundaries.
-    fn advance(&mut self, dt: f64, corrector: bool) {
-        let (u0, r) = (&self.u0, &self.r);
-        let rigid = self.couple_free_bodies(self.time + dt, |a, j| u0[a][j] + dt * r[a][j]);
-        let g = &self.grid;
-        for a in 0..D {
-            let (lo, hi) = update_range(g, &self.bc, a);
-            let (u0, r) = (&self.u0[a], &self.r[a]);
-            par_update(g, &mut self.u[a], lo, hi, |i, v| {
-                let pred = u0[i] + dt * r[i];
-                if corrector { 0.5 * (v + pred) } else { pred }
-            });
-            if let Some(im) = &self.immersed {
-                let ua = &mut self.u[a];
-                for face in &im.faces[a] {
-                    let pred = |j: usize| u0[j] + dt * r[j];
-                    let mut blended = Immersed::blend(face, g, pred);
-                    if let Some(rv) = &rigid[face.body] {
-                        blended += blend_of_rigid(face, a, g.face(a, g.unflat(face.index)), rv);
-                    }
-                    let i = face.index;
-                    if corrector {
-                        ua[i] += 0.5 * (blended - pred(i));
-                    } else {
-                        ua[i] = blended;
-                    }
+    /// `u ← B(u)` for the predicted velocity in `u`, then boundaries. The faces the momentum
+    /// update leaves alone hold their values at the step's start, as the blend's stencil sees them.
+    fn blend_predictor(&mut self, dt: f64) {
+        if let Some(im) = &self.immersed {
+            for a in 0..D {
+                copy_unadvanced(&self.grid, &self.bc, a, &self.u0[a], &mut self.u[a]);
+            }
+            let u = &self.u;
+            let rigid = self.couple_free_bodies(self.time + dt, |a, j| u[a][j]);
+            let g = &self.grid;
+            for a in 0..D {
+                let ua = &self.u[a];
+                let blended: Vec<f64> = im.faces[a]
+                    .iter()
+                    .map(|face| blended_face(face, a, g, |j| ua[j], &rigid))
+                    .collect();
+                for (face, v) in im.faces[a].iter().zip(blended) {
+                    self.u[a][face.index] = v;
                 }
             }
         }
+        self.finish_stage(dt);
+    }
+
+    /// `u ← ½(u + B(r))` for the second predicted velocity in `r`, then boundaries.
+    fn blend_corrector(&mut self, dt: f64) {
+        let g = &self.grid;
+        for a in 0..D {
+            let (lo, hi) = update_range(g, &self.bc, a);
+            let pred = &self.r[a];
+            par_update(g, &mut self.u[a], lo, hi, |i, v| 0.5 * (v + pred[i]));
+        }
+        if let Some(im) = &self.immersed {
+            for a in 0..D {
+                copy_unadvanced(g, &self.bc, a, &self.u0[a], &mut self.r[a]);
+            }
+            let r = &self.r;
+            let rigid = self.couple_free_bodies(self.time + dt, |a, j| r[a][j]);
+            for a in 0..D {
+                let ra = &self.r[a];
+                let ua = &mut self.u[a];
+                for face in &im.faces[a] {
+                    let blended = blended_face(face, a, g, |j| ra[j], &rigid);
+                    ua[face.index] += 0.5 * (blended - ra[face.index]);
+                }
+            }
+        }
+        self.finish_stage(dt);
+    }
+
+    /// Boundary conditions at the end of a stage, with the convective outflow from u⁰.
+    fn finish_stage(&mut self, dt: f64) {
         self.fill_boundaries();
         self.bc.outflow(&self.grid, &mut self.u, &self.u0, dt);
         self.fill_boundaries();
@@ -624,5 +645,42 @@ impl<const D: usize> Simulation<D> {
         self.dt = dt;
         self.measure(time);
         Ok(())
+    }
+}
+
+/// The BDIM blend of component `a` at `face` for the predicted velocity `pred(flat index)`, with
+/// the rigid motion of a free body added.
+fn blended_face<const D: usize>(
+    face: &BodyFace<D>,
+    a: usize,
+    g: &Grid<D>,
+    pred: impl Fn(usize) -> f64,
+    rigid: &[Option<RigidVelocity<D>>],
+) -> f64 {
+    let mut blended = Immersed::blend(face, g, pred);
+    if let Some(rv) = &rigid[face.body] {
+        blended += blend_of_rigid(face, a, g.face(a, g.unflat(face.index)), rv);
+    }
+    blended
+}
+
+/// Copies component `a` of `from` into `to` on every face outside the momentum update range
+/// (ghosts and normal boundary faces).
+fn copy_unadvanced<const D: usize>(
+    g: &Grid<D>,
+    bc: &Boundaries<D>,
+    a: usize,
+    from: &[f64],
+    to: &mut [f64],
+) {
+    let (lo, hi) = update_range(g, bc, a);
+    for d in 0..D {
+        for (start, end) in [(0, lo[d]), (hi[d], g.padded[d])] {
+            let mut slab_lo = [0; D];
+            let mut slab_hi = g.padded;
+            slab_lo[d] = start;
+            slab_hi[d] = end;
+            g.for_range(slab_lo, slab_hi, |i, _| to[i] = from[i]);
+        }
     }
 }
