@@ -9,7 +9,7 @@
 
 use crate::grid::{GHOST, Grid};
 use crate::kernels::{
-    SharedSlice, at, colour_planes, par_fill, par_fill_sum, par_rows_max, par_sum,
+    SharedSlice, at, colour_planes, par_fill, par_fill_sum, par_rows, par_rows_max, par_sum,
 };
 use rayon::prelude::*;
 
@@ -77,6 +77,41 @@ impl<const D: usize> Poisson<D> {
     /// Face coefficients of the finest level for direction `d` (0 on non-periodic boundary faces).
     pub fn coefficients(&self, d: usize) -> &[f64] {
         &self.levels[0].coef[d]
+    }
+
+    /// `u_a ← u_a − k c_a (p_i − p_{i−1})` on the faces `lo..hi` of component `a`, with `c_a` the
+    /// finest face coefficients: the projection's velocity correction for `k = Δt/h`. Rows of
+    /// unit-coefficient cells skip the coefficient array (multiplying by 1 is exact: same bits).
+    pub fn subtract_gradient(
+        &self,
+        a: usize,
+        k: f64,
+        p: &[f64],
+        u: &mut [f64],
+        lo: [usize; D],
+        hi: [usize; D],
+    ) {
+        let l0 = &self.levels[0];
+        let g = &l0.grid;
+        let (coef, sa) = (&l0.coef[a][..], g.stride[a]);
+        let skipped = lo[0] - GHOST;
+        par_rows(g, u, lo, hi, |start, row| {
+            let first = start - skipped;
+            for run in l0.runs.of_row(g, first) {
+                let begin = (first + run.first).max(start);
+                let end = first + run.last;
+                let cells = &mut row[begin - start..end - start];
+                if run.uniform {
+                    for (i, v) in (begin..end).zip(cells) {
+                        *v -= k * (at(p, i) - at(p, i - sa));
+                    }
+                } else {
+                    for (i, v) in (begin..end).zip(cells) {
+                        *v -= k * at(coef, i) * (at(p, i) - at(p, i - sa));
+                    }
+                }
+            }
+        });
     }
 
     /// Number of levels.
@@ -728,6 +763,43 @@ fn smooth_row_uniform<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_gradient_correction_equals_its_definition_on_uniform_and_body_rows() {
+        let g = Grid::new([12, 7, 5], 0.1, [0.0; 3]).unwrap();
+        let mut poisson = Poisson::new(&g, [false, true, true]);
+        poisson.set_coefficients(|d| match d {
+            0 => vec![(g.cell([5, 3, 2]), 0.5), (g.cell([6, 3, 2]), 0.25)],
+            1 => vec![(g.cell([2, 4, 1]), 0.75)],
+            _ => vec![],
+        });
+        let p: Vec<f64> = (0..g.len())
+            .map(|i| ((i * 7919) % 113) as f64 * 0.01)
+            .collect();
+        let k = 0.3;
+        for a in 0..3 {
+            let (mut lo, hi) = g.interior();
+            // The normal boundary faces of the closed x sides are not advanced.
+            if a == 0 {
+                lo[0] += 1;
+            }
+            let u0: Vec<f64> = (0..g.len()).map(|i| (i % 17) as f64).collect();
+            let mut u = u0.clone();
+            poisson.subtract_gradient(a, k, &p, &mut u, lo, hi);
+            let (coef, sa) = (poisson.coefficients(a), g.stride[a]);
+            let mut expected = u0.clone();
+            g.for_range(lo, hi, |i, _| {
+                expected[i] = u0[i] - k * coef[i] * (p[i] - p[i - sa]);
+            });
+            for i in 0..g.len() {
+                assert_eq!(
+                    u[i].to_bits(),
+                    expected[i].to_bits(),
+                    "component {a}, face {i}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn row_runs_cover_every_interior_cell_once_with_the_right_flag() {

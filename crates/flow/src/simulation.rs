@@ -415,11 +415,8 @@ impl<const D: usize> Simulation<D> {
         let k = dt / g.h;
         for a in 0..D {
             let (lo, hi) = update_range(&g, &self.bc, a);
-            let coef = self.poisson.coefficients(a);
-            let sa = g.stride[a];
-            par_update(&g, &mut self.u[a], lo, hi, |i, v| {
-                v - k * coef[i] * (p[i] - p[i - sa])
-            });
+            self.poisson
+                .subtract_gradient(a, k, &p, &mut self.u[a], lo, hi);
         }
         self.p = p;
         self.fill_boundaries();
