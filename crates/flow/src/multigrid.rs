@@ -20,9 +20,12 @@ struct Level<const D: usize> {
     coef: [Vec<f64>; D],
     /// `1/Σ coef` of each cell, 0 for inactive cells (all faces closed).
     inv_diag: Vec<f64>,
+    /// The coefficient of a face in open fluid on this level: 1 on the finest, and each coarser
+    /// level sums 2^(D−1) fine faces and halves the sum.
+    unit: f64,
     /// The interior of each row along direction 0 cut into runs of cells: [`Run::uniform`] where
-    /// every face of every cell has coefficient 1, so the smoother and the residual can skip the
-    /// coefficient arrays there (same arithmetic, fewer memory streams).
+    /// every face of every cell has the coefficient `unit`, so the smoother and the residual can
+    /// skip the coefficient arrays there (same arithmetic, fewer memory streams).
     runs: RowRuns,
     x: Vec<f64>,
     b: Vec<f64>,
@@ -50,7 +53,7 @@ pub struct Poisson<const D: usize> {
 impl<const D: usize> Poisson<D> {
     /// Builds the hierarchy for `grid`; `periodic[d]` marks periodic directions (others are Neumann).
     pub fn new(grid: &Grid<D>, periodic: [bool; D]) -> Self {
-        let mut finest = Level::new(grid.clone(), periodic);
+        let mut finest = Level::new(grid.clone(), periodic, 1.0);
         finest.x = Vec::new();
         finest.b = Vec::new();
         let mut levels = vec![finest];
@@ -63,7 +66,8 @@ impl<const D: usize> Poisson<D> {
             let Ok(g) = Grid::new(n, last.h * 2.0, last.origin) else {
                 break;
             };
-            levels.push(Level::new(g, periodic));
+            let unit = 0.5 * ((1usize << (D - 1)) as f64 * levels[levels.len() - 1].unit);
+            levels.push(Level::new(g, periodic, unit));
         }
         let mut p = Self {
             levels,
@@ -80,8 +84,9 @@ impl<const D: usize> Poisson<D> {
     }
 
     /// `u_a ← u_a − k c_a (p_i − p_{i−1})` on the faces `lo..hi` of component `a`, with `c_a` the
-    /// finest face coefficients: the projection's velocity correction for `k = Δt/h`. Rows of
-    /// unit-coefficient cells skip the coefficient array (multiplying by 1 is exact: same bits).
+    /// finest face coefficients: the projection's velocity correction for `k = Δt/h`. Runs of
+    /// uniform cells (coefficient 1 on the finest level) skip the coefficient array (multiplying by
+    /// 1 is exact: same bits).
     pub fn subtract_gradient(
         &self,
         a: usize,
@@ -245,9 +250,10 @@ impl<const D: usize> Poisson<D> {
 }
 
 impl<const D: usize> Level<D> {
-    fn new(grid: Grid<D>, periodic: [bool; D]) -> Self {
+    fn new(grid: Grid<D>, periodic: [bool; D], unit: f64) -> Self {
         let z = grid.zeros();
         Self {
+            unit,
             coef: std::array::from_fn(|_| z.clone()),
             inv_diag: z.clone(),
             runs: RowRuns::default(),
@@ -278,8 +284,9 @@ impl<const D: usize> Level<D> {
             }
             if s > 0.0 { 1.0 / s } else { 0.0 }
         });
+        let unit = self.unit;
         self.runs = RowRuns::new(g, |i| {
-            (0..D).all(|d| coef[d][i] == 1.0 && coef[d][i + g.stride[d]] == 1.0)
+            (0..D).all(|d| coef[d][i] == unit && coef[d][i + g.stride[d]] == unit)
         });
     }
 
@@ -294,6 +301,29 @@ impl<const D: usize> Level<D> {
             s += at(c, i + st) * (at(x, i + st) - xi) + at(c, i) * (at(x, i - st) - xi);
         }
         s
+    }
+
+    /// [`Level::apply`] for a cell all of whose faces have the coefficient `unit` (same bits).
+    #[inline(always)]
+    fn apply_uniform(&self, x: &[f64], i: usize) -> f64 {
+        let c = self.unit;
+        let mut s = 0.0;
+        let xi = at(x, i);
+        for d in 0..D {
+            let st = self.grid.stride[d];
+            s += c * (at(x, i + st) - xi) + c * (at(x, i - st) - xi);
+        }
+        s
+    }
+
+    /// `1/Σ coef` of a cell all of whose faces have the coefficient `unit`, summed as
+    /// [`Level::update_diag`] sums (same bits).
+    fn inv_diag_uniform(&self) -> f64 {
+        let mut s = 0.0;
+        for _ in 0..D {
+            s += self.unit + self.unit;
+        }
+        1.0 / s
     }
 
     /// Computes `r = b − A x` and returns its largest magnitude over active cells.
@@ -311,13 +341,7 @@ impl<const D: usize> Level<D> {
                 if run.uniform {
                     for (k, v) in cells.iter_mut().enumerate() {
                         let i = first + k;
-                        let xi = at(&x, i);
-                        let mut s = 0.0;
-                        for d in 0..D {
-                            let st = g.stride[d];
-                            s += (at(&x, i + st) - xi) + (at(&x, i - st) - xi);
-                        }
-                        *v = at(&self.b, i) - s;
+                        *v = at(&self.b, i) - self.apply_uniform(&x, i);
                         let a = v.abs();
                         m = if a > m { a } else { m };
                     }
@@ -373,13 +397,7 @@ impl<const D: usize> Level<D> {
                         continue;
                     }
                     let r = if run.uniform {
-                        let xi = at(&x, i);
-                        let mut s = 0.0;
-                        for d in 0..D {
-                            let st = g.stride[d];
-                            s += (at(&x, i + st) - xi) + (at(&x, i - st) - xi);
-                        }
-                        *bi - s
+                        *bi - self.apply_uniform(&x, i)
                     } else {
                         *bi - self.apply(&x, i)
                     };
@@ -423,6 +441,7 @@ impl<const D: usize> Level<D> {
         let shared = SharedSlice::new(&mut x);
         let (coef, b, inv) = (&self.coef, &self.b[..], &self.inv_diag[..]);
         let runs = &self.runs;
+        let uniform = [self.unit, self.inv_diag_uniform()];
         colour_planes(g, lo, hi, colour, |k| {
             // SAFETY: during this half-sweep plane k is written by this task only, and planes k ± 1
             // (the other parity) are written by no task.
@@ -435,7 +454,7 @@ impl<const D: usize> Level<D> {
                 for run in runs.of_row(g, start) {
                     let (l0, len) = (start - k * plane + run.first, run.last - run.first);
                     if run.uniform {
-                        smooth_row_uniform(g, l0, len, xk, below, above, b, k * plane);
+                        smooth_row_uniform(g, l0, len, xk, below, above, b, uniform, k * plane);
                     } else {
                         smooth_row(g, l0, len, xk, below, above, coef, b, inv, k * plane);
                     }
@@ -728,8 +747,8 @@ fn smooth_row<const D: usize>(
     }
 }
 
-/// [`smooth_row`] for a row whose face coefficients are all 1: the same arithmetic without the
-/// coefficient arrays (multiplying by 1 is exact, so the results are the same bits).
+/// [`smooth_row`] for a row whose face coefficients all equal `c`, with `inv = 1/Σ c`
+/// (`[c, inv]`): the same arithmetic with the coefficients as constants, so the same bits.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn smooth_row_uniform<const D: usize>(
@@ -740,21 +759,21 @@ fn smooth_row_uniform<const D: usize>(
     below: &[f64],
     above: &[f64],
     b: &[f64],
+    [c, inv]: [f64; 2],
     base: usize,
 ) {
-    let inv = 1.0 / (2 * D) as f64;
     let mut left = xk[l0 - 1];
     for l in l0..l0 + len {
         let i = base + l;
-        let mut s = at(xk, l + 1) - at(b, i);
+        let mut s = c * at(xk, l + 1) - at(b, i);
         for d in 1..D - 1 {
             let st = g.stride[d];
-            s += at(xk, l + st) + at(xk, l - st);
+            s += c * at(xk, l + st) + c * at(xk, l - st);
         }
         if D > 1 {
-            s += at(above, l) + at(below, l);
+            s += c * at(above, l) + c * at(below, l);
         }
-        let v = (s + left) * inv;
+        let v = (s + c * left) * inv;
         xk[l] = v;
         left = v;
     }
@@ -799,6 +818,49 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn coarse_levels_take_the_uniform_path_with_the_same_bits_as_the_coefficient_path() {
+        let g = Grid::new([16, 12, 20], 1.0, [0.0; 3]).unwrap();
+        let mut poisson = Poisson::new(&g, [true; 3]);
+        let filled = |len: usize, seed: usize| -> Vec<f64> {
+            (0..len)
+                .map(|i| ((i * 7919 + seed) % 101) as f64 / 50.0 - 1.0)
+                .collect()
+        };
+        for level in &mut poisson.levels[1..] {
+            // Fully periodic: every cell of every level is open fluid.
+            let cells: usize = level
+                .runs
+                .runs
+                .iter()
+                .filter(|r| r.uniform)
+                .map(|r| r.last - r.first)
+                .sum();
+            assert_eq!(cells, level.grid.cells(), "level of {:?}", level.grid.n);
+            level.x = filled(level.grid.len(), 3);
+            level.b = filled(level.grid.len(), 11);
+        }
+        let level = &mut poisson.levels[1];
+        assert_eq!(
+            level.unit, 2.0,
+            "3D coarse faces sum four fine faces and halve the sum"
+        );
+        let mut plain = Level::new(level.grid.clone(), level.periodic, level.unit);
+        plain.coef = level.coef.clone();
+        plain.inv_diag = level.inv_diag.clone();
+        plain.runs = RowRuns::new(&plain.grid, |_| false);
+        plain.x = level.x.clone();
+        plain.b = level.b.clone();
+        for l in [&mut *level, &mut plain] {
+            l.smooth();
+            l.smooth_reverse();
+            l.residual();
+        }
+        let same = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+        assert!(same(&level.x, &plain.x), "smoothed values differ");
+        assert!(same(&level.r, &plain.r), "residuals differ");
     }
 
     #[test]
