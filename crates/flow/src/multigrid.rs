@@ -13,6 +13,12 @@ use crate::kernels::{
 };
 use rayon::prelude::*;
 
+thread_local! {
+    /// The fine residual rows of one coarse row during [`Level::restrict_residual`].
+    static FINE_ROWS: std::cell::RefCell<[Vec<f64>; 4]> =
+        const { std::cell::RefCell::new([const { Vec::new() }; 4]) };
+}
+
 /// One level of the hierarchy.
 struct Level<const D: usize> {
     grid: Grid<D>,
@@ -29,6 +35,7 @@ struct Level<const D: usize> {
     runs: RowRuns,
     x: Vec<f64>,
     b: Vec<f64>,
+    /// Residual `b − A x` (stored on the coarsest level only; finer ones form it as they restrict it).
     r: Vec<f64>,
 }
 
@@ -68,6 +75,11 @@ impl<const D: usize> Poisson<D> {
             };
             let unit = 0.5 * ((1usize << (D - 1)) as f64 * levels[levels.len() - 1].unit);
             levels.push(Level::new(g, periodic, unit));
+        }
+        // Only the coarsest level's solver stores a residual.
+        let coarsest = levels.len() - 1;
+        for level in &mut levels[..coarsest] {
+            level.r = Vec::new();
         }
         let mut p = Self {
             levels,
@@ -233,9 +245,9 @@ impl<const D: usize> Poisson<D> {
         for _ in 0..sweeps {
             self.levels[k].smooth();
         }
-        self.levels[k].residual();
         {
             let (fine, coarse) = self.levels.split_at_mut(k + 1);
+            fine[k].wrap_x();
             coarse[0].restrict_residual(&fine[k]);
         }
         self.vcycle(k + 1);
@@ -263,6 +275,13 @@ impl<const D: usize> Level<D> {
             grid,
             periodic,
         }
+    }
+
+    /// Fills the periodic images of `x`.
+    fn wrap_x(&mut self) {
+        let mut x = std::mem::take(&mut self.x);
+        self.wrap(&mut x);
+        self.x = x;
     }
 
     fn wrap(&self, f: &mut [f64]) {
@@ -334,35 +353,38 @@ impl<const D: usize> Level<D> {
         let mut r = std::mem::take(&mut self.r);
         let g = &self.grid;
         let m = par_rows_max(g, &mut r, lo, hi, |start, row| {
-            let mut m: f64 = 0.0;
-            for run in self.runs.of_row(g, start) {
-                let cells = &mut row[run.first..run.last];
-                let first = start + run.first;
-                if run.uniform {
-                    for (k, v) in cells.iter_mut().enumerate() {
-                        let i = first + k;
-                        *v = at(&self.b, i) - self.apply_uniform(&x, i);
-                        let a = v.abs();
-                        m = if a > m { a } else { m };
-                    }
-                } else {
-                    for (k, v) in cells.iter_mut().enumerate() {
-                        let i = first + k;
-                        *v = if at(&self.inv_diag, i) > 0.0 {
-                            at(&self.b, i) - self.apply(&x, i)
-                        } else {
-                            0.0
-                        };
-                        let a = v.abs();
-                        m = if a > m { a } else { m };
-                    }
-                }
-            }
-            m
+            self.residual_row(&x, start, row);
+            row.iter()
+                .fold(0.0, |m: f64, v| if v.abs() > m { v.abs() } else { m })
         });
         self.r = r;
         self.x = x;
         m
+    }
+
+    /// `b − A x` on the interior row starting at flat index `start` into `row` (0 on inactive
+    /// cells); `x` must have its periodic images filled.
+    #[inline(always)]
+    fn residual_row(&self, x: &[f64], start: usize, row: &mut [f64]) {
+        for run in self.runs.of_row(&self.grid, start) {
+            let cells = &mut row[run.first..run.last];
+            let first = start + run.first;
+            if run.uniform {
+                for (k, v) in cells.iter_mut().enumerate() {
+                    let i = first + k;
+                    *v = at(&self.b, i) - self.apply_uniform(x, i);
+                }
+            } else {
+                for (k, v) in cells.iter_mut().enumerate() {
+                    let i = first + k;
+                    *v = if at(&self.inv_diag, i) > 0.0 {
+                        at(&self.b, i) - self.apply(x, i)
+                    } else {
+                        0.0
+                    };
+                }
+            }
+        }
     }
 
     /// `[value, 1]` for an active cell, zeros for an inactive one: the terms of the active mean.
@@ -525,43 +547,49 @@ impl<const D: usize> Level<D> {
         }
     }
 
+    /// Sets this level's right-hand side to the sum of the fine residual `b − A x` over each cell's
+    /// children, and its `x` to 0. The fine residual is formed row by row as it is summed, never
+    /// stored; the fine `x` must have its periodic images filled.
     fn restrict_residual(&mut self, fine: &Level<D>) {
         let g = self.grid.clone();
         let (lo, hi) = g.interior();
-        let fr = &fine.r;
         let fg = &fine.grid;
+        let fine_len = fg.n[0];
         crate::kernels::par_rows(&g, &mut self.b, lo, hi, |start, row| {
             let j = g.unflat(start);
             let child0 = fg.flat(j.map(|c| 2 * (c - GHOST) + GHOST));
-            // Offsets of the children across directions ≥ 1 that exist for this row.
-            let mut offsets = [0usize; 8];
-            let mut count = 0;
-            for m in 0..(1usize << (D - 1)) {
-                let mut off = 0;
-                let mut ok = true;
-                for d in 1..D {
-                    if (m >> (d - 1)) & 1 == 1 {
-                        ok &= 2 * (j[d] - GHOST) + 1 < fg.n[d];
-                        off += fg.stride[d];
+            // The fine rows of this row's children (across directions ≥ 1) that exist, and their
+            // residuals (in a buffer each thread keeps).
+            FINE_ROWS.with_borrow_mut(|residuals| {
+                let mut count = 0;
+                for m in 0..(1usize << (D - 1)) {
+                    let mut off = 0;
+                    let mut ok = true;
+                    for d in 1..D {
+                        if (m >> (d - 1)) & 1 == 1 {
+                            ok &= 2 * (j[d] - GHOST) + 1 < fg.n[d];
+                            off += fg.stride[d];
+                        }
+                    }
+                    if ok {
+                        let buffer: &mut Vec<f64> = &mut residuals[count];
+                        buffer.resize(fine_len, 0.0);
+                        fine.residual_row(&fine.x, child0 + off, buffer);
+                        count += 1;
                     }
                 }
-                if ok {
-                    offsets[count] = off;
-                    count += 1;
-                }
-            }
-            for (k, v) in row.iter_mut().enumerate() {
-                let base = child0 + 2 * k;
-                let pair = 2 * (j[0] - GHOST + k) + 1 < fg.n[0];
-                let mut s = 0.0;
-                for &off in &offsets[..count] {
-                    s += fr[base + off];
-                    if pair {
-                        s += fr[base + off + 1];
+                for (k, v) in row.iter_mut().enumerate() {
+                    let pair = 2 * (j[0] - GHOST + k) + 1 < fg.n[0];
+                    let mut s = 0.0;
+                    for r in &residuals[..count] {
+                        s += r[2 * k];
+                        if pair {
+                            s += r[2 * k + 1];
+                        }
                     }
+                    *v = s;
                 }
-                *v = s;
-            }
+            });
         });
         self.x.iter_mut().for_each(|v| *v = 0.0);
     }
@@ -821,6 +849,63 @@ mod tests {
     }
 
     #[test]
+    fn restriction_sums_the_stored_fine_residual_over_each_cells_children() {
+        // Odd sizes leave coarse cells with one child across some directions.
+        let g = Grid::new([13, 10, 7], 1.0, [0.0; 3]).unwrap();
+        let mut poisson = Poisson::new(&g, [false, true, false]);
+        poisson.set_coefficients(|d| match d {
+            0 => vec![(g.cell([5, 3, 2]), 0.5), (g.cell([6, 3, 2]), 0.0)],
+            2 => vec![(g.cell([9, 1, 4]), 0.25)],
+            _ => vec![],
+        });
+        let (fine, coarse) = poisson.levels.split_at_mut(1);
+        let (fine, coarse) = (&mut fine[0], &mut coarse[0]);
+        fine.x = (0..g.len())
+            .map(|i| ((i * 7919) % 101) as f64 / 50.0)
+            .collect();
+        fine.b = (0..g.len())
+            .map(|i| ((i * 104_729) % 89) as f64 / 40.0)
+            .collect();
+        fine.r = g.zeros();
+        fine.residual();
+        fine.wrap_x();
+        coarse.restrict_residual(fine);
+        let cg = &coarse.grid;
+        let (lo, hi) = cg.interior();
+        cg.for_range(lo, hi, |i, j| {
+            let mut expected = 0.0;
+            // Children in the order the restriction adds them: across directions ≥ 1, then along 0.
+            for m in 0..4usize {
+                let child = |c: usize| -> Option<[usize; 3]> {
+                    let mut f = [0; 3];
+                    for d in 0..3 {
+                        let bit = match d {
+                            0 => c,
+                            _ => (m >> (d - 1)) & 1,
+                        };
+                        let k = 2 * (j[d] - GHOST) + bit;
+                        if k >= g.n[d] {
+                            return None;
+                        }
+                        f[d] = k + GHOST;
+                    }
+                    Some(f)
+                };
+                for c in 0..2 {
+                    if let Some(f) = child(c) {
+                        expected += fine.r[g.flat(f)];
+                    }
+                }
+            }
+            assert_eq!(
+                coarse.b[i].to_bits(),
+                expected.to_bits(),
+                "coarse cell {j:?}"
+            );
+        });
+    }
+
+    #[test]
     fn coarse_levels_take_the_uniform_path_with_the_same_bits_as_the_coefficient_path() {
         let g = Grid::new([16, 12, 20], 1.0, [0.0; 3]).unwrap();
         let mut poisson = Poisson::new(&g, [true; 3]);
@@ -853,6 +938,8 @@ mod tests {
         plain.runs = RowRuns::new(&plain.grid, |_| false);
         plain.x = level.x.clone();
         plain.b = level.b.clone();
+        level.r = level.grid.zeros();
+        plain.r = level.grid.zeros();
         for l in [&mut *level, &mut plain] {
             l.smooth();
             l.smooth_reverse();
