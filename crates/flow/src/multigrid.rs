@@ -790,18 +790,42 @@ fn smooth_row_uniform<const D: usize>(
     [c, inv]: [f64; 2],
     base: usize,
 ) {
+    // On the finest level c is 1: leaving its products out (exact) keeps a multiplication out of
+    // the row's serial chain.
+    if c == 1.0 {
+        smooth_row_scaled(g, l0, len, xk, below, above, b, |v| v, inv, base);
+    } else {
+        smooth_row_scaled(g, l0, len, xk, below, above, b, |v| c * v, inv, base);
+    }
+}
+
+/// [`smooth_row_uniform`] with the coefficient products `scale(value)` (`c · value`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn smooth_row_scaled<const D: usize>(
+    g: &Grid<D>,
+    l0: usize,
+    len: usize,
+    xk: &mut [f64],
+    below: &[f64],
+    above: &[f64],
+    b: &[f64],
+    scale: impl Fn(f64) -> f64,
+    inv: f64,
+    base: usize,
+) {
     let mut left = xk[l0 - 1];
     for l in l0..l0 + len {
         let i = base + l;
-        let mut s = c * at(xk, l + 1) - at(b, i);
+        let mut s = scale(at(xk, l + 1)) - at(b, i);
         for d in 1..D - 1 {
             let st = g.stride[d];
-            s += c * at(xk, l + st) + c * at(xk, l - st);
+            s += scale(at(xk, l + st)) + scale(at(xk, l - st));
         }
         if D > 1 {
-            s += c * at(above, l) + c * at(below, l);
+            s += scale(at(above, l)) + scale(at(below, l));
         }
-        let v = (s + c * left) * inv;
+        let v = (s + scale(left)) * inv;
         xk[l] = v;
         left = v;
     }
