@@ -65,6 +65,39 @@ fn flux_row(ua: &[f64], ub: &[f64], j0: usize, sa: usize, sb: usize, nu_h: f64, 
     }
 }
 
+/// The flux of [`flux_row`] through one face, the upwind cells chosen by a branch: the plain
+/// form, for single faces.
+fn face_flux(ua: &[f64], ub: &[f64], j: usize, sa: usize, sb: usize, nu_h: f64) -> f64 {
+    let vel = 0.5 * (ub[j - sa] + ub[j]);
+    let (lo, hi) = (ua[j - sb], ua[j]);
+    let (far, up, down) = if vel > 0.0 {
+        (ua[j - 2 * sb], lo, hi)
+    } else {
+        (ua[j + sb], hi, lo)
+    };
+    vel * bounded_quick(far, up, down) - nu_h * (hi - lo)
+}
+
+/// The rate `r_a` of [`rhs`] at the single face `i` of component `a`, every flux evaluated there:
+/// the definition the blocked kernel reproduces to the bit, for the few faces needed one by one.
+pub fn rate_at<const D: usize>(
+    grid: &Grid<D>,
+    nu: f64,
+    u: &[Vec<f64>; D],
+    a: usize,
+    i: usize,
+) -> f64 {
+    let inv_h = 1.0 / grid.h;
+    let nu_h = nu * inv_h;
+    let flux =
+        |b: usize, j: usize| face_flux(&u[a], &u[b], j, grid.stride[a], grid.stride[b], nu_h);
+    let mut s = flux(0, i) - flux(0, i + 1);
+    for b in 1..D {
+        s += flux(b, i) - flux(b, i + grid.stride[b]);
+    }
+    s * inv_h
+}
+
 /// What [`rhs`] writes at each face it advances.
 #[derive(Clone, Copy)]
 pub enum Output<'a, const D: usize> {
@@ -73,6 +106,14 @@ pub enum Output<'a, const D: usize> {
     /// `base_a + dt r_a`: the velocity after an explicit step of `dt` (time) from `base`, formed as
     /// the rate is written, so a step needs no pass of its own (same bits as forming it afterwards).
     Step {
+        /// The field the step starts from.
+        base: &'a [Vec<f64>; D],
+        /// The step (time).
+        dt: f64,
+    },
+    /// `½(u_a + base_a + dt r_a)`, with `u` the field the rate is formed from: Heun's corrector
+    /// from `base`, in the same pass.
+    Average {
         /// The field the step starts from.
         base: &'a [Vec<f64>; D],
         /// The step (time).
@@ -236,6 +277,13 @@ impl<const D: usize> Block<'_, D> {
                         *v = b + dt * (*v * self.inv_h);
                     }
                 }
+                Output::Average { base, dt } => {
+                    let base = &base[self.a][start..start + len];
+                    let now = &ua[start..start + len];
+                    for ((v, b), n) in row.iter_mut().zip(base).zip(now) {
+                        *v = 0.5 * (n + (b + dt * (*v * self.inv_h)));
+                    }
+                }
             }
             // Next row: the odometer over directions 1..D.
             let mut d = 1;
@@ -269,41 +317,18 @@ mod tests {
         })
     }
 
-    /// One face flux with the upwind cells chosen by a branch (the plain form of [`flux_row`]).
-    fn face_flux(ua: &[f64], ub: &[f64], j: usize, sa: usize, sb: usize, nu_h: f64) -> f64 {
-        let vel = 0.5 * (ub[j - sa] + ub[j]);
-        let (lo, hi) = (ua[j - sb], ua[j]);
-        let (far, up, down) = if vel > 0.0 {
-            (ua[j - 2 * sb], lo, hi)
-        } else {
-            (ua[j + sb], hi, lo)
-        };
-        vel * bounded_quick(far, up, down) - nu_h * (hi - lo)
-    }
-
-    /// The right-hand side face by face, every flux evaluated where it is needed: the definition
-    /// the blocked, carried and vectorised [`rhs`] must reproduce to the bit.
+    /// The right-hand side face by face through [`rate_at`]: the definition the blocked, carried
+    /// and vectorised [`rhs`] must reproduce to the bit.
     fn rhs_by_faces<const D: usize>(
         g: &Grid<D>,
         bc: &Boundaries<D>,
         nu: f64,
         u: &[Vec<f64>; D],
     ) -> [Vec<f64>; D] {
-        let inv_h = 1.0 / g.h;
-        let nu_h = nu * inv_h;
-        let flux = |a: usize, b: usize, j: usize| {
-            face_flux(&u[a], &u[b], j, g.stride[a], g.stride[b], nu_h)
-        };
         std::array::from_fn(|a| {
             let mut r = g.zeros();
             let (lo, hi) = update_range(g, bc, a);
-            g.for_range(lo, hi, |i, _| {
-                let mut s = flux(a, 0, i) - flux(a, 0, i + 1);
-                for b in 1..D {
-                    s += flux(a, b, i) - flux(a, b, i + g.stride[b]);
-                }
-                r[i] = s * inv_h;
-            });
+            g.for_range(lo, hi, |i, _| r[i] = rate_at(g, nu, u, a, i));
             r
         })
     }
@@ -342,7 +367,7 @@ mod tests {
     }
 
     #[test]
-    fn a_step_written_with_the_rate_equals_the_step_formed_from_the_stored_rate() {
+    fn steps_written_with_the_rate_equal_the_steps_formed_from_the_stored_rate() {
         let g = Grid::new([9, 7, 11], 0.1, [0.0; 3]).unwrap();
         let mut bc = Boundaries::<3>::periodic();
         bc.sides[1] = [Side::NoSlip, Side::Slip];
@@ -352,24 +377,27 @@ mod tests {
         let mut rate: [Vec<f64>; 3] = std::array::from_fn(|_| g.zeros());
         rhs(&g, &bc, 0.01, &u, Output::Rate, &mut rate);
         let untouched = -7.0;
-        let mut stepped: [Vec<f64>; 3] = std::array::from_fn(|_| vec![untouched; g.len()]);
-        let step = Output::Step { base: &base, dt };
-        rhs(&g, &bc, 0.01, &u, step, &mut stepped);
-        for a in 0..3 {
-            let (lo, hi) = update_range(&g, &bc, a);
-            let mut advanced = vec![false; g.len()];
-            g.for_range(lo, hi, |i, _| advanced[i] = true);
-            for i in 0..g.len() {
-                let expected = if advanced[i] {
-                    base[a][i] + dt * rate[a][i]
-                } else {
-                    untouched
-                };
-                assert_eq!(
-                    stepped[a][i].to_bits(),
-                    expected.to_bits(),
-                    "component {a}, face {i}"
-                );
+        let outputs = [
+            Output::Step { base: &base, dt },
+            Output::Average { base: &base, dt },
+        ];
+        for (average, output) in [false, true].into_iter().zip(outputs) {
+            let mut stepped: [Vec<f64>; 3] = std::array::from_fn(|_| vec![untouched; g.len()]);
+            rhs(&g, &bc, 0.01, &u, output, &mut stepped);
+            for a in 0..3 {
+                let (lo, hi) = update_range(&g, &bc, a);
+                let mut advanced = vec![false; g.len()];
+                g.for_range(lo, hi, |i, _| advanced[i] = true);
+                for i in 0..g.len() {
+                    let pred = base[a][i] + dt * rate[a][i];
+                    let expected = match (advanced[i], average) {
+                        (false, _) => untouched,
+                        (true, false) => pred,
+                        (true, true) => 0.5 * (u[a][i] + pred),
+                    };
+                    let (got, want) = (stepped[a][i].to_bits(), expected.to_bits());
+                    assert_eq!(got, want, "average {average}, component {a}, face {i}");
+                }
             }
         }
     }

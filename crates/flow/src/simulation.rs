@@ -16,8 +16,8 @@ use crate::body::Body;
 use crate::boundary::{Boundaries, Inflow, Side};
 use crate::error::FlowError;
 use crate::grid::Grid;
-use crate::kernels::{par_fill, par_max, par_update};
-use crate::momentum::{Output, rhs, update_range};
+use crate::kernels::{par_fill, par_max};
+use crate::momentum::{Output, rate_at, rhs, update_range};
 use crate::multigrid::{Poisson, SolveStats};
 use crate::rigid::{MomentumSystem, RigidVelocity, blend_of_rigid};
 
@@ -283,10 +283,10 @@ impl<const D: usize> Simulation<D> {
         rhs(g, bc, nu, &self.u0, step, &mut self.u);
         self.blend_predictor(dt);
         let s1 = self.project(dt);
-        // Corrector: r = u⁰ + Δt R(u¹), the second predicted velocity, then u = ½(u¹ + B(r)).
+        // Corrector: u = ½(u¹ + B(u⁰ + Δt R(u¹))), the average written as the rate is formed.
         let (g, bc) = (&self.grid, &self.bc);
-        let step = Output::Step { base: &self.u0, dt };
-        rhs(g, bc, nu, &self.u, step, &mut self.r);
+        let average = Output::Average { base: &self.u0, dt };
+        rhs(g, bc, nu, &self.u, average, &mut self.r);
         self.blend_corrector(dt);
         let s2 = self.project(0.5 * dt);
         // The velocity each free body leaves the step with is the momentum under its mask after the
@@ -327,29 +327,35 @@ impl<const D: usize> Simulation<D> {
         self.finish_stage(dt);
     }
 
-    /// `u ← ½(u + B(r))` for the second predicted velocity in `r`, then boundaries.
+    /// Adds the blend to the corrector's average in `r` and makes it the velocity, then boundaries.
+    ///
+    /// The blend needs the second predicted velocity `u⁰ + Δt R(u¹)`, which the average does not
+    /// keep: it is formed again, face by face, on the faces the blend reads (the same bits).
     fn blend_corrector(&mut self, dt: f64) {
-        let g = &self.grid;
-        for a in 0..D {
-            let (lo, hi) = update_range(g, &self.bc, a);
-            let pred = &self.r[a];
-            par_update(g, &mut self.u[a], lo, hi, |i, v| 0.5 * (v + pred[i]));
-        }
         if let Some(im) = &self.immersed {
+            let (g, nu) = (&self.grid, self.settings.nu);
+            let (u, u0) = (&self.u, &self.u0);
+            let pred: [Prediction; D] = std::array::from_fn(|a| {
+                let (lo, hi) = update_range(g, &self.bc, a);
+                Prediction::at(g, &im.faces[a], |j| {
+                    let p = g.unflat(j);
+                    if (0..D).all(|d| p[d] >= lo[d] && p[d] < hi[d]) {
+                        u0[a][j] + dt * rate_at(g, nu, u, a, j)
+                    } else {
+                        u0[a][j]
+                    }
+                })
+            });
+            let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
             for a in 0..D {
-                copy_unadvanced(g, &self.bc, a, &self.u0[a], &mut self.r[a]);
-            }
-            let r = &self.r;
-            let rigid = self.couple_free_bodies(self.time + dt, |a, j| r[a][j]);
-            for a in 0..D {
-                let ra = &self.r[a];
-                let ua = &mut self.u[a];
+                let ra = &mut self.r[a];
                 for face in &im.faces[a] {
-                    let blended = blended_face(face, a, g, |j| ra[j], &rigid);
-                    ua[face.index] += 0.5 * (blended - ra[face.index]);
+                    let blended = blended_face(face, a, g, |j| pred[a].get(j), &rigid);
+                    ra[face.index] += 0.5 * (blended - pred[a].get(face.index));
                 }
             }
         }
+        std::mem::swap(&mut self.u, &mut self.r);
         self.finish_stage(dt);
     }
 
@@ -678,6 +684,42 @@ fn copy_unadvanced<const D: usize>(
             slab_lo[d] = start;
             slab_hi[d] = end;
             g.for_range(slab_lo, slab_hi, |i, _| to[i] = from[i]);
+        }
+    }
+}
+
+/// One velocity component at the faces a BDIM blend reads (the blended faces and their neighbours
+/// in every direction), by sorted flat index.
+struct Prediction {
+    index: Vec<usize>,
+    value: Vec<f64>,
+}
+
+impl Prediction {
+    /// `value(j)` at the faces `faces` and their neighbours.
+    fn at<const D: usize>(
+        g: &Grid<D>,
+        faces: &[BodyFace<D>],
+        value: impl Fn(usize) -> f64,
+    ) -> Self {
+        let mut index: Vec<usize> = faces
+            .iter()
+            .flat_map(|f| {
+                let i = f.index;
+                std::iter::once(i).chain(g.stride.iter().flat_map(move |&s| [i - s, i + s]))
+            })
+            .collect();
+        index.sort_unstable();
+        index.dedup();
+        let value = index.iter().map(|&j| value(j)).collect();
+        Self { index, value }
+    }
+
+    /// The value at face `j`, which must be one of the faces it was formed at.
+    fn get(&self, j: usize) -> f64 {
+        match self.index.binary_search(&j) {
+            Ok(k) => self.value[k],
+            Err(_) => unreachable!("face {j} is not next to a blended face"),
         }
     }
 }
