@@ -127,41 +127,38 @@ fn plane_partials<const D: usize, R: Send>(
     }
 }
 
-/// Calls `f(block_lo, block_hi, chunk, base)` for consecutive blocks of `planes` planes (of the
-/// outermost direction) of the box `lo..hi`, in parallel over blocks; `chunk` is the part of `out`
-/// holding those planes, starting at flat index `base`. The partition does not depend on the thread
-/// count, so neither do the results. `planes` must be at least 1.
-pub fn par_plane_blocks<const D: usize>(
+/// Calls `f(k0, k1, chunks)` for consecutive blocks of `planes` planes `k0..k1` (of the outermost
+/// direction) of the interior, in parallel over blocks; `chunks[c]` is the part of `outs[c]`
+/// holding those planes, starting at flat index `k0 · plane`. The partition does not depend on the
+/// thread count, so neither do the results. `planes` must be at least 1.
+pub fn par_plane_blocks<const D: usize, const K: usize>(
     grid: &Grid<D>,
-    out: &mut [f64],
-    lo: [usize; D],
-    hi: [usize; D],
+    outs: [&mut [f64]; K],
     planes: usize,
-    f: impl Fn([usize; D], [usize; D], &mut [f64], usize) + Sync,
+    f: impl Fn(usize, usize, [&mut [f64]; K]) + Sync,
 ) {
     assert!(planes > 0, "blocks of at least one plane");
     let outer = D - 1;
     let plane = grid.stride[outer];
-    if (0..D).any(|d| lo[d] >= hi[d]) {
-        return;
+    let (lo, hi) = grid.interior();
+    let (first, last) = (lo[outer] * plane, hi[outer] * plane);
+    let mut chunks = outs.map(|o| o[first..last].chunks_mut(planes * plane));
+    let mut blocks = Vec::new();
+    loop {
+        let next = chunks.each_mut().map(Iterator::next);
+        if next.iter().any(Option::is_none) {
+            break;
+        }
+        blocks.push(next.map(Option::unwrap_or_default));
     }
-    let first = lo[outer] * plane;
-    let boxed = &mut out[first..hi[outer] * plane];
-    let work = |(c, chunk): (usize, &mut [f64])| {
+    let work = |(c, chunks): (usize, [&mut [f64]; K])| {
         let k0 = lo[outer] + c * planes;
-        let mut blo = lo;
-        let mut bhi = hi;
-        blo[outer] = k0;
-        bhi[outer] = (k0 + planes).min(hi[outer]);
-        f(blo, bhi, chunk, k0 * plane);
+        f(k0, (k0 + planes).min(hi[outer]), chunks);
     };
     if parallel(&lo, &hi) {
-        boxed
-            .par_chunks_mut(planes * plane)
-            .enumerate()
-            .for_each(work);
+        blocks.into_par_iter().enumerate().for_each(work);
     } else {
-        boxed.chunks_mut(planes * plane).enumerate().for_each(work);
+        blocks.into_iter().enumerate().for_each(work);
     }
 }
 

@@ -126,6 +126,8 @@ pub enum Output<'a, const D: usize> {
 ///
 /// Every face flux is evaluated once per block of planes and carried along the row (direction 0),
 /// to the next row (the directions in between) and to the next plane (the outermost direction).
+/// Within a block the components take turns plane by plane, so the planes of `u` that every
+/// component reads come from the cache for all but the first.
 pub fn rhs<const D: usize>(
     grid: &Grid<D>,
     bc: &Boundaries<D>,
@@ -137,37 +139,52 @@ pub fn rhs<const D: usize>(
     let inv_h = 1.0 / grid.h;
     let nu_h = nu * inv_h;
     let vectors = Vectors::detect();
-    for (a, ra) in out.iter_mut().enumerate() {
-        let (lo, hi) = update_range(grid, bc, a);
-        par_plane_blocks(
-            grid,
-            ra,
-            lo,
-            hi,
-            PLANES_PER_BLOCK,
-            |blo, bhi, chunk, base| {
-                let block = Block {
-                    g: grid,
-                    u,
-                    a,
-                    lo: blo,
-                    hi: bhi,
-                    nu_h,
-                    inv_h,
-                    output,
+    let outer = D - 1;
+    let plane = grid.stride[outer];
+    let outs = out.each_mut().map(|o| &mut o[..]);
+    par_plane_blocks(grid, outs, PLANES_PER_BLOCK, |k0, k1, mut chunks| {
+        // Each component's part of the block: its update range, cut to the block's planes.
+        let mut blocks: [Option<(Block<'_, D>, Carry<D>)>; D] = std::array::from_fn(|a| {
+            let (mut lo, mut hi) = update_range(grid, bc, a);
+            lo[outer] = lo[outer].max(k0);
+            hi[outer] = hi[outer].min(k1);
+            if (0..D).any(|d| lo[d] >= hi[d]) {
+                return None;
+            }
+            let block = Block {
+                g: grid,
+                u,
+                a,
+                lo,
+                hi,
+                nu_h,
+                inv_h,
+                output,
+            };
+            let carry = Carry::new(&block);
+            Some((block, carry))
+        });
+        for k in k0..k1 {
+            for (part, chunk) in blocks.iter_mut().zip(chunks.iter_mut()) {
+                let Some((block, carry)) = part else {
+                    continue;
                 };
+                if k < block.lo[outer] || k >= block.hi[outer] {
+                    continue;
+                }
+                let base = k0 * plane;
                 match vectors {
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: detected on this processor.
-                    Vectors::Avx512 => unsafe { block.run_avx512(chunk, base) },
+                    Vectors::Avx512 => unsafe { block.run_avx512(carry, chunk, base, k) },
                     #[cfg(target_arch = "x86_64")]
                     // SAFETY: detected on this processor.
-                    Vectors::Avx2 => unsafe { block.run_avx2(chunk, base) },
-                    Vectors::Baseline => block.run(chunk, base),
+                    Vectors::Avx2 => unsafe { block.run_avx2(carry, chunk, base, k) },
+                    Vectors::Baseline => block.run(carry, chunk, base, k),
                 }
-            },
-        );
-    }
+            }
+        }
+    });
 }
 
 /// The widest vector instructions this processor runs, for the kernels compiled more than once.
@@ -212,31 +229,21 @@ struct Block<'a, const D: usize> {
     output: Output<'a, D>,
 }
 
-impl<const D: usize> Block<'_, D> {
-    /// [`Block::run`] compiled for AVX-512.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn run_avx512(&self, chunk: &mut [f64], base: usize) {
-        self.run(chunk, base);
-    }
+/// The fluxes a [`Block`] carries from one row and plane to the next: `low[b]` holds, for every
+/// row position in the directions between 1 and `b`, the flux through the low `b`-face of the
+/// current row (the high face of the row before it); `along` and `high` are row scratch.
+struct Carry<const D: usize> {
+    low: [Vec<f64>; D],
+    along: Vec<f64>,
+    high: Vec<f64>,
+}
 
-    /// [`Block::run`] compiled for AVX2.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn run_avx2(&self, chunk: &mut [f64], base: usize) {
-        self.run(chunk, base);
-    }
-
-    /// Writes the block's output (the rate or the step) over its box into `chunk` (which starts at flat index
-    /// `base`). `cache[b]` holds, for every row position in the directions between 1 and `b`, the
-    /// flux through the low `b`-face of the current row: the high face of the row before it.
-    #[inline(always)]
-    fn run(&self, chunk: &mut [f64], base: usize) {
-        let (g, u, lo, hi) = (self.g, self.u, self.lo, self.hi);
+impl<const D: usize> Carry<D> {
+    fn new(block: &Block<'_, D>) -> Self {
+        let (lo, hi) = (block.lo, block.hi);
         let len = hi[0] - lo[0];
-        let (ua, sa) = (&u[self.a][..], g.stride[self.a]);
         let mut rows_below = 1;
-        let mut cache: [Vec<f64>; D] = std::array::from_fn(|b| {
+        let low = std::array::from_fn(|b| {
             if b == 0 {
                 return Vec::new();
             }
@@ -244,28 +251,60 @@ impl<const D: usize> Block<'_, D> {
             rows_below *= hi[b] - lo[b];
             vec![0.0; size]
         });
-        let mut along = vec![0.0; len + 1];
-        let mut high = vec![0.0; len];
+        Self {
+            low,
+            along: vec![0.0; len + 1],
+            high: vec![0.0; len],
+        }
+    }
+}
+
+impl<const D: usize> Block<'_, D> {
+    /// [`Block::run`] compiled for AVX-512.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn run_avx512(&self, carry: &mut Carry<D>, chunk: &mut [f64], base: usize, k: usize) {
+        self.run(carry, chunk, base, k);
+    }
+
+    /// [`Block::run`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2(&self, carry: &mut Carry<D>, chunk: &mut [f64], base: usize, k: usize) {
+        self.run(carry, chunk, base, k);
+    }
+
+    /// Writes the block's output (the rate or the step) over plane `k` (outermost direction) of
+    /// its box into `chunk`, which starts at flat index `base`. The planes of a block go in order,
+    /// with the same `carry`.
+    #[inline(always)]
+    fn run(&self, carry: &mut Carry<D>, chunk: &mut [f64], base: usize, k: usize) {
+        let (g, u, lo, hi) = (self.g, self.u, self.lo, self.hi);
+        let outer = D - 1;
+        let len = hi[0] - lo[0];
+        let (ua, sa) = (&u[self.a][..], g.stride[self.a]);
+        let Carry { low, along, high } = carry;
         let mut p = lo;
+        p[outer] = k;
         loop {
             let start = g.flat(p);
             let row = &mut chunk[start - base..start - base + len];
-            flux_row(ua, &u[0], start, sa, 1, self.nu_h, &mut along);
-            for (k, v) in row.iter_mut().enumerate() {
-                *v = along[k] - along[k + 1];
+            flux_row(ua, &u[0], start, sa, 1, self.nu_h, along);
+            for (m, v) in row.iter_mut().enumerate() {
+                *v = along[m] - along[m + 1];
             }
             let (mut slot, mut slots) = (0, 1);
             for b in 1..D {
                 let sb = g.stride[b];
-                let low = &mut cache[b][slot * len..(slot + 1) * len];
+                let low = &mut low[b][slot * len..(slot + 1) * len];
                 if p[b] == lo[b] {
                     flux_row(ua, &u[b], start, sa, sb, self.nu_h, low);
                 }
-                flux_row(ua, &u[b], start + sb, sa, sb, self.nu_h, &mut high);
-                for (k, v) in row.iter_mut().enumerate() {
-                    *v += low[k] - high[k];
+                flux_row(ua, &u[b], start + sb, sa, sb, self.nu_h, high);
+                for (m, v) in row.iter_mut().enumerate() {
+                    *v += low[m] - high[m];
                 }
-                low.copy_from_slice(&high);
+                low.copy_from_slice(high);
                 slot += (p[b] - lo[b]) * slots;
                 slots *= hi[b] - lo[b];
             }
@@ -285,10 +324,10 @@ impl<const D: usize> Block<'_, D> {
                     }
                 }
             }
-            // Next row: the odometer over directions 1..D.
+            // Next row of the plane: the odometer over directions 1..D − 1.
             let mut d = 1;
             loop {
-                if d == D {
+                if d >= outer {
                     return;
                 }
                 p[d] += 1;
@@ -419,19 +458,27 @@ mod tests {
             inv_h: 10.0,
             output: Output::Rate,
         };
+        let planes = lo[2]..hi[2];
         let mut baseline = g.zeros();
-        block.run(&mut baseline, 0);
+        let mut carry = Carry::new(&block);
+        for k in planes.clone() {
+            block.run(&mut carry, &mut baseline, 0, k);
+        }
         let mut versions = Vec::new();
         if std::arch::is_x86_feature_detected!("avx2") {
-            let mut out = g.zeros();
-            // SAFETY: detected above.
-            unsafe { block.run_avx2(&mut out, 0) };
+            let (mut out, mut carry) = (g.zeros(), Carry::new(&block));
+            for k in planes.clone() {
+                // SAFETY: detected above.
+                unsafe { block.run_avx2(&mut carry, &mut out, 0, k) };
+            }
             versions.push(("avx2", out));
         }
         if std::arch::is_x86_feature_detected!("avx512f") {
-            let mut out = g.zeros();
-            // SAFETY: detected above.
-            unsafe { block.run_avx512(&mut out, 0) };
+            let (mut out, mut carry) = (g.zeros(), Carry::new(&block));
+            for k in planes.clone() {
+                // SAFETY: detected above.
+                unsafe { block.run_avx512(&mut carry, &mut out, 0, k) };
+            }
             versions.push(("avx512", out));
         }
         for (name, out) in versions {
