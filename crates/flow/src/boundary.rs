@@ -298,12 +298,16 @@ fn net_inflow<const D: usize>(bc: &Boundaries<D>, grid: &Grid<D>, u: &[Vec<f64>;
 pub(crate) fn wrap<const D: usize>(grid: &Grid<D>, d: usize, f: &mut [f64]) {
     let n = grid.n[d];
     let st = grid.stride[d];
-    let mut hi = grid.padded;
-    hi[d] = 1;
-    grid.for_range([0; D], hi, |i0, _| {
+    // A layer of direction d is, for every index of the directions above d, one contiguous run of
+    // `st` values (all of the directions below d).
+    let span = grid.padded[d] * st;
+    for slab in f.chunks_exact_mut(span) {
         for k in 0..GHOST {
-            f[i0 + k * st] = f[i0 + (k + n) * st];
-            f[i0 + (n + GHOST + k) * st] = f[i0 + (GHOST + k) * st];
+            let copy = |slab: &mut [f64], from: usize, to: usize| {
+                slab.copy_within(from * st..(from + 1) * st, to * st);
+            };
+            copy(slab, k + n, k);
+            copy(slab, GHOST + k, n + GHOST + k);
         }
-    });
+    }
 }
