@@ -359,11 +359,14 @@ impl<const D: usize> Simulation<D> {
         self.finish_stage(dt);
     }
 
-    /// Boundary conditions at the end of a stage, with the convective outflow from u⁰.
+    /// Boundary conditions at the end of a stage, with the convective outflow from u⁰ (whose
+    /// faces the ghosts are then filled from again).
     fn finish_stage(&mut self, dt: f64) {
         self.fill_boundaries();
-        self.bc.outflow(&self.grid, &mut self.u, &self.u0, dt);
-        self.fill_boundaries();
+        if self.has_outflow() {
+            self.bc.outflow(&self.grid, &mut self.u, &self.u0, dt);
+            self.fill_boundaries();
+        }
     }
 
     /// The rigid velocity of every free body at time `t` for the velocity field `field(a, j)`
