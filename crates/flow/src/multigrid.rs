@@ -463,7 +463,7 @@ impl<const D: usize> Level<D> {
         let shared = SharedSlice::new(&mut x);
         let (coef, b, inv) = (&self.coef, &self.b[..], &self.inv_diag[..]);
         let runs = &self.runs;
-        let uniform = [self.unit, self.inv_diag_uniform()];
+        let (c, inv_c) = (self.unit, self.inv_diag_uniform());
         colour_planes(g, lo, hi, colour, |k| {
             // SAFETY: during this half-sweep plane k is written by this task only, and planes k ± 1
             // (the other parity) are written by no task.
@@ -475,8 +475,35 @@ impl<const D: usize> Level<D> {
             g.for_rows(plo, phi, |start, _| {
                 for run in runs.of_row(g, start) {
                     let (l0, len) = (start - k * plane + run.first, run.last - run.first);
-                    if run.uniform {
-                        smooth_row_uniform(g, l0, len, xk, below, above, b, uniform, k * plane);
+                    if run.uniform && c == 1.0 {
+                        // The finest level: leaving the unit products out (exact) keeps a
+                        // multiplication out of the row's serial chain.
+                        smooth_row_uniform(
+                            g,
+                            l0,
+                            len,
+                            xk,
+                            below,
+                            above,
+                            b,
+                            |v| v,
+                            inv_c,
+                            k * plane,
+                        );
+                    } else if run.uniform {
+                        let scale = |v| c * v;
+                        smooth_row_uniform(
+                            g,
+                            l0,
+                            len,
+                            xk,
+                            below,
+                            above,
+                            b,
+                            scale,
+                            inv_c,
+                            k * plane,
+                        );
                     } else {
                         smooth_row(g, l0, len, xk, below, above, coef, b, inv, k * plane);
                     }
@@ -775,34 +802,12 @@ fn smooth_row<const D: usize>(
     }
 }
 
-/// [`smooth_row`] for a row whose face coefficients all equal `c`, with `inv = 1/Σ c`
-/// (`[c, inv]`): the same arithmetic with the coefficients as constants, so the same bits.
+/// [`smooth_row`] for a row whose face coefficients all equal `c`, given as the products
+/// `scale(value) = c · value`, with `inv = 1/Σ c`: the same arithmetic with the coefficients as
+/// constants, so the same bits.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn smooth_row_uniform<const D: usize>(
-    g: &Grid<D>,
-    l0: usize,
-    len: usize,
-    xk: &mut [f64],
-    below: &[f64],
-    above: &[f64],
-    b: &[f64],
-    [c, inv]: [f64; 2],
-    base: usize,
-) {
-    // On the finest level c is 1: leaving its products out (exact) keeps a multiplication out of
-    // the row's serial chain.
-    if c == 1.0 {
-        smooth_row_scaled(g, l0, len, xk, below, above, b, |v| v, inv, base);
-    } else {
-        smooth_row_scaled(g, l0, len, xk, below, above, b, |v| c * v, inv, base);
-    }
-}
-
-/// [`smooth_row_uniform`] with the coefficient products `scale(value)` (`c · value`).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn smooth_row_scaled<const D: usize>(
     g: &Grid<D>,
     l0: usize,
     len: usize,
@@ -835,15 +840,30 @@ fn smooth_row_scaled<const D: usize>(
 mod tests {
     use super::*;
 
+    /// The hierarchy for `g` with the listed faces (per direction: cell index, coefficient) set to
+    /// fractional coefficients, as a small body would leave them.
+    fn with_body_faces(
+        g: &Grid<3>,
+        periodic: [bool; 3],
+        faces: [Vec<([usize; 3], f64)>; 3],
+    ) -> Poisson<3> {
+        let mut poisson = Poisson::new(g, periodic);
+        poisson.set_coefficients(|d| {
+            let listed: Vec<(usize, f64)> = faces[d].iter().map(|&(j, c)| (g.cell(j), c)).collect();
+            listed
+        });
+        poisson
+    }
+
     #[test]
     fn the_gradient_correction_equals_its_definition_on_uniform_and_body_rows() {
         let g = Grid::new([12, 7, 5], 0.1, [0.0; 3]).unwrap();
-        let mut poisson = Poisson::new(&g, [false, true, true]);
-        poisson.set_coefficients(|d| match d {
-            0 => vec![(g.cell([5, 3, 2]), 0.5), (g.cell([6, 3, 2]), 0.25)],
-            1 => vec![(g.cell([2, 4, 1]), 0.75)],
-            _ => vec![],
-        });
+        let faces = [
+            vec![([5, 3, 2], 0.5), ([6, 3, 2], 0.25)],
+            vec![([2, 4, 1], 0.75)],
+            vec![],
+        ];
+        let poisson = with_body_faces(&g, [false, true, true], faces);
         let p: Vec<f64> = (0..g.len())
             .map(|i| ((i * 7919) % 113) as f64 * 0.01)
             .collect();
@@ -876,12 +896,12 @@ mod tests {
     fn restriction_sums_the_stored_fine_residual_over_each_cells_children() {
         // Odd sizes leave coarse cells with one child across some directions.
         let g = Grid::new([13, 10, 7], 1.0, [0.0; 3]).unwrap();
-        let mut poisson = Poisson::new(&g, [false, true, false]);
-        poisson.set_coefficients(|d| match d {
-            0 => vec![(g.cell([5, 3, 2]), 0.5), (g.cell([6, 3, 2]), 0.0)],
-            2 => vec![(g.cell([9, 1, 4]), 0.25)],
-            _ => vec![],
-        });
+        let faces = [
+            vec![([5, 3, 2], 0.5), ([6, 3, 2], 0.0)],
+            vec![],
+            vec![([9, 1, 4], 0.25)],
+        ];
+        let mut poisson = with_body_faces(&g, [false, true, false], faces);
         let (fine, coarse) = poisson.levels.split_at_mut(1);
         let (fine, coarse) = (&mut fine[0], &mut coarse[0]);
         fine.x = (0..g.len())
