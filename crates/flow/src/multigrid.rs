@@ -9,7 +9,7 @@
 
 use crate::grid::{GHOST, Grid};
 use crate::kernels::{
-    SharedSlice, at, colour_planes, par_fill, par_fill_sum, par_rows, par_rows_max, par_sum,
+    SharedSlice, at, colour_planes, par_fill, par_fill_sum, par_plane_blocks, par_rows_max, par_sum,
 };
 use rayon::prelude::*;
 
@@ -95,39 +95,57 @@ impl<const D: usize> Poisson<D> {
         &self.levels[0].coef[d]
     }
 
-    /// `u_a ← u_a − k c_a (p_i − p_{i−1})` on the faces `lo..hi` of component `a`, with `c_a` the
-    /// finest face coefficients: the projection's velocity correction for `k = Δt/h`. Runs of
-    /// uniform cells (coefficient 1 on the finest level) skip the coefficient array (multiplying by
-    /// 1 is exact: same bits).
+    /// `u_a ← u_a − k c_a (p_i − p_{i−1})` for every component `a` on its faces `ranges[a]` (a box
+    /// of faces `lo..hi` within the interior), with `c_a` the finest face coefficients: the
+    /// projection's velocity correction for `k = Δt/h`. The components are corrected row by row
+    /// together, so `p` is read once. Runs of uniform cells (coefficient 1 on the finest level) skip
+    /// the coefficient array (multiplying by 1 is exact: same bits).
     pub fn subtract_gradient(
         &self,
-        a: usize,
         k: f64,
         p: &[f64],
-        u: &mut [f64],
-        lo: [usize; D],
-        hi: [usize; D],
+        u: &mut [Vec<f64>; D],
+        ranges: [([usize; D], [usize; D]); D],
     ) {
         let l0 = &self.levels[0];
         let g = &l0.grid;
-        let (coef, sa) = (&l0.coef[a][..], g.stride[a]);
-        let skipped = lo[0] - GHOST;
-        par_rows(g, u, lo, hi, |start, row| {
-            let first = start - skipped;
-            for run in l0.runs.of_row(g, first) {
-                let begin = (first + run.first).max(start);
-                let end = first + run.last;
-                let cells = &mut row[begin - start..end - start];
-                if run.uniform {
-                    for (i, v) in (begin..end).zip(cells) {
-                        *v -= k * (at(p, i) - at(p, i - sa));
+        let outer = D - 1;
+        let plane = g.stride[outer];
+        let (ilo, ihi) = g.interior();
+        let outs = u.each_mut().map(|c| &mut c[..]);
+        par_plane_blocks(g, outs, 1, |k0, _, mut chunks| {
+            let base = k0 * plane;
+            let (mut plo, mut phi) = (ilo, ihi);
+            plo[outer] = k0;
+            phi[outer] = k0 + 1;
+            g.for_rows(plo, phi, |first, _| {
+                let row = g.unflat(first);
+                for (a, chunk) in chunks.iter_mut().enumerate() {
+                    let (lo, hi) = ranges[a];
+                    if (1..D).any(|d| row[d] < lo[d] || row[d] >= hi[d]) {
+                        continue;
                     }
-                } else {
-                    for (i, v) in (begin..end).zip(cells) {
-                        *v -= k * at(coef, i) * (at(p, i) - at(p, i - sa));
+                    let (coef, sa) = (&l0.coef[a][..], g.stride[a]);
+                    let (start, stop) = (first + lo[0] - ilo[0], first + hi[0] - ilo[0]);
+                    for run in l0.runs.of_row(g, first) {
+                        let begin = (first + run.first).max(start);
+                        let end = (first + run.last).min(stop);
+                        if begin >= end {
+                            continue;
+                        }
+                        let cells = &mut chunk[begin - base..end - base];
+                        if run.uniform {
+                            for (i, v) in (begin..end).zip(cells) {
+                                *v -= k * (at(p, i) - at(p, i - sa));
+                            }
+                        } else {
+                            for (i, v) in (begin..end).zip(cells) {
+                                *v -= k * at(coef, i) * (at(p, i) - at(p, i - sa));
+                            }
+                        }
                     }
                 }
-            }
+            });
         });
     }
 
@@ -868,26 +886,28 @@ mod tests {
             .map(|i| ((i * 7919) % 113) as f64 * 0.01)
             .collect();
         let k = 0.3;
-        for a in 0..3 {
+        // The normal boundary faces of the closed x sides are not advanced.
+        let ranges = std::array::from_fn(|a| {
             let (mut lo, hi) = g.interior();
-            // The normal boundary faces of the closed x sides are not advanced.
             if a == 0 {
                 lo[0] += 1;
             }
-            let u0: Vec<f64> = (0..g.len()).map(|i| (i % 17) as f64).collect();
-            let mut u = u0.clone();
-            poisson.subtract_gradient(a, k, &p, &mut u, lo, hi);
+            (lo, hi)
+        });
+        let u0: [Vec<f64>; 3] =
+            std::array::from_fn(|a| (0..g.len()).map(|i| ((i + 5 * a) % 17) as f64).collect());
+        let mut u = u0.clone();
+        poisson.subtract_gradient(k, &p, &mut u, ranges);
+        for a in 0..3 {
+            let (lo, hi) = ranges[a];
             let (coef, sa) = (poisson.coefficients(a), g.stride[a]);
-            let mut expected = u0.clone();
+            let mut expected = u0[a].clone();
             g.for_range(lo, hi, |i, _| {
-                expected[i] = u0[i] - k * coef[i] * (p[i] - p[i - sa]);
+                expected[i] = u0[a][i] - k * coef[i] * (p[i] - p[i - sa]);
             });
             for i in 0..g.len() {
-                assert_eq!(
-                    u[i].to_bits(),
-                    expected[i].to_bits(),
-                    "component {a}, face {i}"
-                );
+                let (got, want) = (u[a][i].to_bits(), expected[i].to_bits());
+                assert_eq!(got, want, "component {a}, face {i}");
             }
         }
     }

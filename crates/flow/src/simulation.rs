@@ -422,11 +422,8 @@ impl<const D: usize> Simulation<D> {
         let mut p = std::mem::take(&mut self.p);
         self.bc.fill_scalar(&g, &mut p);
         let k = dt / g.h;
-        for a in 0..D {
-            let (lo, hi) = update_range(&g, &self.bc, a);
-            self.poisson
-                .subtract_gradient(a, k, &p, &mut self.u[a], lo, hi);
-        }
+        let ranges = std::array::from_fn(|a| update_range(&g, &self.bc, a));
+        self.poisson.subtract_gradient(k, &p, &mut self.u, ranges);
         self.p = p;
         self.fill_boundaries();
         stats
