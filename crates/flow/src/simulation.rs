@@ -303,24 +303,16 @@ impl<const D: usize> Simulation<D> {
         Ok(self.last)
     }
 
-    /// `u ← B(u)` for the predicted velocity in `u`, then boundaries. The faces the momentum
-    /// update leaves alone hold their values at the step's start, as the blend's stencil sees them.
+    /// `u ← B(u)` for the predicted velocity in `u`, then boundaries.
     fn blend_predictor(&mut self, dt: f64) {
         if let Some(im) = &self.immersed {
-            for a in 0..D {
-                copy_unadvanced(&self.grid, &self.bc, a, &self.u0[a], &mut self.u[a]);
-            }
             let u = &self.u;
-            let rigid = self.couple_free_bodies(self.time + dt, |a, j| u[a][j]);
-            let g = &self.grid;
+            let pred = self.predictions(im, |a, j| u[a][j]);
+            let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
             for a in 0..D {
-                let ua = &self.u[a];
-                let blended: Vec<f64> = im.faces[a]
-                    .iter()
-                    .map(|face| blended_face(face, a, g, |j| ua[j], &rigid))
-                    .collect();
-                for (face, v) in im.faces[a].iter().zip(blended) {
-                    self.u[a][face.index] = v;
+                for face in &im.faces[a] {
+                    let blended = blended_face(face, a, &self.grid, |j| pred[a].get(j), &rigid);
+                    self.u[a][face.index] = blended;
                 }
             }
         }
@@ -335,17 +327,7 @@ impl<const D: usize> Simulation<D> {
         if let Some(im) = &self.immersed {
             let (g, nu) = (&self.grid, self.settings.nu);
             let (u, u0) = (&self.u, &self.u0);
-            let pred: [Prediction; D] = std::array::from_fn(|a| {
-                let (lo, hi) = update_range(g, &self.bc, a);
-                Prediction::at(g, &im.faces[a], |j| {
-                    let p = g.unflat(j);
-                    if (0..D).all(|d| p[d] >= lo[d] && p[d] < hi[d]) {
-                        u0[a][j] + dt * rate_at(g, nu, u, a, j)
-                    } else {
-                        u0[a][j]
-                    }
-                })
-            });
+            let pred = self.predictions(im, |a, j| u0[a][j] + dt * rate_at(g, nu, u, a, j));
             let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
             for a in 0..D {
                 let ra = &mut self.r[a];
@@ -357,6 +339,28 @@ impl<const D: usize> Simulation<D> {
         }
         std::mem::swap(&mut self.u, &mut self.r);
         self.finish_stage(dt);
+    }
+
+    /// A stage's predicted velocity at the faces the blend reads: `advanced(a, j)` on the faces the
+    /// momentum update advances, and the step's starting value u⁰ on the others (ghosts and normal
+    /// boundary faces).
+    fn predictions(
+        &self,
+        im: &Immersed<D>,
+        advanced: impl Fn(usize, usize) -> f64,
+    ) -> [Prediction; D] {
+        let g = &self.grid;
+        std::array::from_fn(|a| {
+            let (lo, hi) = update_range(g, &self.bc, a);
+            Prediction::at(g, &im.faces[a], |j| {
+                let p = g.unflat(j);
+                if (0..D).all(|d| p[d] >= lo[d] && p[d] < hi[d]) {
+                    advanced(a, j)
+                } else {
+                    self.u0[a][j]
+                }
+            })
+        })
     }
 
     /// Boundary conditions at the end of a stage, with the convective outflow from u⁰ (whose
@@ -665,27 +669,6 @@ fn blended_face<const D: usize>(
         blended += blend_of_rigid(face, a, g.face(a, g.unflat(face.index)), rv);
     }
     blended
-}
-
-/// Copies component `a` of `from` into `to` on every face outside the momentum update range
-/// (ghosts and normal boundary faces).
-fn copy_unadvanced<const D: usize>(
-    g: &Grid<D>,
-    bc: &Boundaries<D>,
-    a: usize,
-    from: &[f64],
-    to: &mut [f64],
-) {
-    let (lo, hi) = update_range(g, bc, a);
-    for d in 0..D {
-        for (start, end) in [(0, lo[d]), (hi[d], g.padded[d])] {
-            let mut slab_lo = [0; D];
-            let mut slab_hi = g.padded;
-            slab_lo[d] = start;
-            slab_hi[d] = end;
-            g.for_range(slab_lo, slab_hi, |i, _| to[i] = from[i]);
-        }
-    }
 }
 
 /// One velocity component at the faces a BDIM blend reads (the blended faces and their neighbours
