@@ -486,44 +486,30 @@ impl<const D: usize> Level<D> {
             // SAFETY: during this half-sweep plane k is written by this task only, and planes k ± 1
             // (the other parity) are written by no task.
             let (xk, below, above) = unsafe { shared.plane_with_neighbours(k, plane) };
+            let base = k * plane;
+            let mut sweep = SweepPlane {
+                g,
+                xk,
+                below,
+                above,
+                b,
+                base,
+            };
             let mut plo = lo;
             let mut phi = hi;
             plo[outer] = k;
             phi[outer] = k + 1;
             g.for_rows(plo, phi, |start, _| {
                 for run in runs.of_row(g, start) {
-                    let (l0, len) = (start - k * plane + run.first, run.last - run.first);
+                    let (l0, len) = (start - base + run.first, run.last - run.first);
                     if run.uniform && c == 1.0 {
                         // The finest level: leaving the unit products out (exact) keeps a
                         // multiplication out of the row's serial chain.
-                        smooth_row_uniform(
-                            g,
-                            l0,
-                            len,
-                            xk,
-                            below,
-                            above,
-                            b,
-                            |v| v,
-                            inv_c,
-                            k * plane,
-                        );
+                        sweep.smooth_row_uniform(l0, len, |v| v, inv_c);
                     } else if run.uniform {
-                        let scale = |v| c * v;
-                        smooth_row_uniform(
-                            g,
-                            l0,
-                            len,
-                            xk,
-                            below,
-                            above,
-                            b,
-                            scale,
-                            inv_c,
-                            k * plane,
-                        );
+                        sweep.smooth_row_uniform(l0, len, |v| c * v, inv_c);
                     } else {
-                        smooth_row(g, l0, len, xk, below, above, coef, b, inv, k * plane);
+                        sweep.smooth_row(l0, len, coef, inv);
                     }
                 }
             });
@@ -779,78 +765,83 @@ impl RowRuns {
     }
 }
 
-/// Gauss–Seidel along one row of plane `xk` (local offsets `l0..l0 + len`; `base` is the plane's flat
-/// offset into the full-size arrays). Neighbours in the outermost direction come from the read-only
-/// planes `below` and `above`; taking the planes as separate slices lets the compiler keep every
-/// pointer in registers across the stores.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn smooth_row<const D: usize>(
-    g: &Grid<D>,
-    l0: usize,
-    len: usize,
-    xk: &mut [f64],
-    below: &[f64],
-    above: &[f64],
-    coef: &[Vec<f64>; D],
-    b: &[f64],
-    inv: &[f64],
+/// One plane of a Gauss–Seidel half-sweep: its values `xk` (written), the read-only neighbouring
+/// planes `below` and `above` of the outermost direction, the right-hand side `b` (full size) and the
+/// plane's flat offset `base` into the full-size arrays. Taking the planes as separate slices lets
+/// the compiler keep every pointer in registers across the stores.
+struct SweepPlane<'a, const D: usize> {
+    g: &'a Grid<D>,
+    xk: &'a mut [f64],
+    below: &'a [f64],
+    above: &'a [f64],
+    b: &'a [f64],
     base: usize,
-) {
-    let outer = D - 1;
-    let so = g.stride[outer];
-    let c0 = &coef[0][..];
-    let co = &coef[outer][..];
-    let mut left = xk[l0 - 1];
-    for l in l0..l0 + len {
-        let i = base + l;
-        let mut s = at(c0, i + 1) * at(xk, l + 1) - at(b, i);
-        for d in 1..outer {
-            let st = g.stride[d];
-            let c = &coef[d];
-            s += at(c, i + st) * at(xk, l + st) + at(c, i) * at(xk, l - st);
-        }
-        if outer > 0 {
-            s += at(co, i + so) * at(above, l) + at(co, i) * at(below, l);
-        }
-        // The just-updated left neighbour enters last, keeping the serial chain short.
-        let v = (s + at(c0, i) * left) * at(inv, i);
-        xk[l] = v;
-        left = v;
-    }
 }
 
-/// [`smooth_row`] for a row whose face coefficients all equal `c`, given as the products
-/// `scale(value) = c · value`, with `inv = 1/Σ c`: the same arithmetic with the coefficients as
-/// constants, so the same bits.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn smooth_row_uniform<const D: usize>(
-    g: &Grid<D>,
-    l0: usize,
-    len: usize,
-    xk: &mut [f64],
-    below: &[f64],
-    above: &[f64],
-    b: &[f64],
-    scale: impl Fn(f64) -> f64,
-    inv: f64,
-    base: usize,
-) {
-    let mut left = xk[l0 - 1];
-    for l in l0..l0 + len {
-        let i = base + l;
-        let mut s = scale(at(xk, l + 1)) - at(b, i);
-        for d in 1..D - 1 {
-            let st = g.stride[d];
-            s += scale(at(xk, l + st)) + scale(at(xk, l - st));
+impl<const D: usize> SweepPlane<'_, D> {
+    /// Gauss–Seidel along the row at local offsets `l0..l0 + len` with the face coefficients
+    /// `coef` and the inverse diagonal `inv` (full size).
+    #[inline(always)]
+    fn smooth_row(&mut self, l0: usize, len: usize, coef: &[Vec<f64>; D], inv: &[f64]) {
+        let Self {
+            g,
+            xk,
+            below,
+            above,
+            b,
+            base,
+        } = self;
+        let outer = D - 1;
+        let so = g.stride[outer];
+        let c0 = &coef[0][..];
+        let co = &coef[outer][..];
+        let mut left = xk[l0 - 1];
+        for l in l0..l0 + len {
+            let i = *base + l;
+            let mut s = at(c0, i + 1) * at(xk, l + 1) - at(b, i);
+            for d in 1..outer {
+                let st = g.stride[d];
+                let c = &coef[d];
+                s += at(c, i + st) * at(xk, l + st) + at(c, i) * at(xk, l - st);
+            }
+            if outer > 0 {
+                s += at(co, i + so) * at(above, l) + at(co, i) * at(below, l);
+            }
+            // The just-updated left neighbour enters last, keeping the serial chain short.
+            let v = (s + at(c0, i) * left) * at(inv, i);
+            xk[l] = v;
+            left = v;
         }
-        if D > 1 {
-            s += scale(at(above, l)) + scale(at(below, l));
+    }
+
+    /// [`SweepPlane::smooth_row`] for a row whose face coefficients all equal `c`, given as the
+    /// products `scale(value) = c · value`, with `inv = 1/Σ c`: the same arithmetic with the
+    /// coefficients as constants, so the same bits.
+    #[inline(always)]
+    fn smooth_row_uniform(&mut self, l0: usize, len: usize, scale: impl Fn(f64) -> f64, inv: f64) {
+        let Self {
+            g,
+            xk,
+            below,
+            above,
+            b,
+            base,
+        } = self;
+        let mut left = xk[l0 - 1];
+        for l in l0..l0 + len {
+            let i = *base + l;
+            let mut s = scale(at(xk, l + 1)) - at(b, i);
+            for d in 1..D - 1 {
+                let st = g.stride[d];
+                s += scale(at(xk, l + st)) + scale(at(xk, l - st));
+            }
+            if D > 1 {
+                s += scale(at(above, l)) + scale(at(below, l));
+            }
+            let v = (s + scale(left)) * inv;
+            xk[l] = v;
+            left = v;
         }
-        let v = (s + scale(left)) * inv;
-        xk[l] = v;
-        left = v;
     }
 }
 
