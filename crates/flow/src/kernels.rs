@@ -300,8 +300,8 @@ pub struct SharedSlice<'a> {
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
-// SAFETY: used only by `colour_sweep`, whose tasks each write one plane and read only that plane and
-// the adjacent planes of the other parity, which no task writes during the same sweep.
+// SAFETY: used only by the plane-zebra sweeps (`colour_planes`, `colour_wave`), whose tasks each
+// write one plane and read only that plane and planes no task writes at the same time.
 unsafe impl Sync for SharedSlice<'_> {}
 unsafe impl Send for SharedSlice<'_> {}
 
@@ -370,6 +370,93 @@ pub fn colour_planes<const D: usize>(
         planes.collect::<Vec<_>>().into_par_iter().for_each(&f);
     } else {
         planes.for_each(f);
+    }
+}
+
+/// Fewest planes per chunk of a [`colour_wave`] of `stages` half-sweeps: each chunk leaves
+/// `stages − 1` planes at each of its ends for the second phase, and the regions of two chunk
+/// boundaries (with the planes they read) must not meet.
+fn wave_chunk(stages: usize) -> usize {
+    2 * stages + 2
+}
+
+/// Whether [`colour_wave`] can run `stages` half-sweeps over the outermost planes of `lo..hi`:
+/// always for closed ends, and for periodic ones with an even count of at least one chunk (with an
+/// odd count the first and last plane have one parity and read each other's old values).
+pub fn wave_fits<const D: usize>(
+    lo: [usize; D],
+    hi: [usize; D],
+    stages: usize,
+    periodic: bool,
+) -> bool {
+    let n = hi[D - 1] - lo[D - 1];
+    !periodic || (n.is_multiple_of(2) && n >= wave_chunk(stages))
+}
+
+/// Runs `f(s, k)` for every stage `s` and every plane `k` (outermost direction, of `lo..hi`) of
+/// parity `colours[s]`, in an order that gives every call the neighbours it would see if the
+/// stages ran one after another, each in parallel over its planes: (s, k) runs after (s − 1, k ± 1)
+/// and before (s + 1, k ± 1), and no two calls that share a plane run at once. `periodic` makes
+/// the first and last plane neighbours. Requires [`wave_fits`].
+///
+/// It is a wave: stage s trails stage s − 1 by one plane, so a few planes stay in cache while all
+/// stages pass over them. The planes are cut into chunks (one per thread), each swept as a
+/// trapezoid that stage by stage leaves one more plane at each cut; a second phase fills those
+/// inverted trapezoids around each cut, stage by stage. Which calls run is independent of the
+/// thread count, and so are the bits of anything whose calls follow the order above.
+pub fn colour_wave<const D: usize>(
+    lo: [usize; D],
+    hi: [usize; D],
+    colours: &[usize],
+    periodic: bool,
+    f: impl Fn(usize, usize) + Sync,
+) {
+    let outer = D - 1;
+    let (first, end) = (lo[outer], hi[outer]);
+    let n = end - first;
+    let stages = colours.len();
+    let threads = if parallel(&lo, &hi) {
+        rayon::current_num_threads()
+    } else {
+        1
+    };
+    let chunks = threads.min(n / wave_chunk(stages)).max(1);
+    let cut = |i: usize| first + i * n / chunks;
+    let run = |s: usize, k: usize| {
+        if k % 2 == colours[s] {
+            f(s, k);
+        }
+    };
+    // Phase 1: chunk i covers [a + s·l, b − s·r) at stage s, where l (r) is 1 at a cut.
+    let trapezoid = |i: usize| {
+        let (a, b) = (cut(i), cut(i + 1));
+        let l = usize::from(i > 0 || periodic);
+        let r = usize::from(i + 1 < chunks || periodic);
+        for t in a..b + stages {
+            for s in 0..stages.min(t + 1) {
+                let k = t - s;
+                if k >= a + s * l && k + s * r < b {
+                    run(s, k);
+                }
+            }
+        }
+    };
+    // Phase 2: around the cut at p, stage s covers [p − s, p + s), across the wrap for p = first.
+    let around = |p: usize| {
+        for s in 1..stages {
+            for m in 0..2 * s {
+                let k = p + m + n - s;
+                run(s, if k >= end { k - n } else { k });
+            }
+        }
+    };
+    let cuts: Vec<usize> = (usize::from(!periodic)..chunks).map(cut).collect();
+    if chunks > 1 {
+        (0..chunks).into_par_iter().for_each(trapezoid);
+        cuts.into_par_iter().for_each(around);
+    } else {
+        trapezoid(0);
+        cuts.into_iter().for_each(around);
     }
 }
 

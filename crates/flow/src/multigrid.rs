@@ -4,13 +4,15 @@
 //! immersed body impermeable to the projection. Coarse levels agglomerate 2 cells per direction
 //! (a leftover odd cell becomes its own coarse cell), with coarse face coefficients half the sum of the
 //! fine ones (the consistent scaling for piecewise-constant prolongation). Smoother: plane-zebra
-//! Gauss–Seidel (planes of alternating parity in parallel, lexicographic within a plane); coarsest level: Jacobi-preconditioned conjugate gradients. All equations are in
-//! integrated form with unit spacing, `Σ_faces c (x_nb − x) = b`.
+//! Gauss–Seidel (planes of alternating parity in parallel, lexicographic within a plane), with the
+//! half-sweeps before or after a coarse correction run as one wave over the planes; coarsest level:
+//! Jacobi-preconditioned conjugate gradients. All equations are in integrated form with unit
+//! spacing, `Σ_faces c (x_nb − x) = b`.
 
 use crate::grid::{GHOST, Grid};
 use crate::kernels::{
-    LANES, SharedSlice, at, colour_planes, fold_lanes, par_fill, par_plane_blocks, par_rows_fold,
-    par_rows_max, par_sum,
+    LANES, SharedSlice, at, colour_planes, colour_wave, fold_lanes, par_fill, par_plane_blocks,
+    par_rows_fold, par_rows_max, par_sum, wave_fits,
 };
 use rayon::prelude::*;
 
@@ -25,6 +27,7 @@ thread_local! {
 }
 
 /// One level of the hierarchy.
+#[cfg_attr(test, derive(Clone))]
 struct Level<const D: usize> {
     grid: Grid<D>,
     periodic: [bool; D],
@@ -296,9 +299,7 @@ impl<const D: usize> Poisson<D> {
             return;
         }
         let sweeps = self.sweeps;
-        for _ in 0..sweeps {
-            self.levels[k].smooth();
-        }
+        self.levels[k].smooth_wave(&[0, 1].repeat(sweeps));
         {
             let (fine, coarse) = self.levels.split_at_mut(k + 1);
             fine[k].wrap_x();
@@ -310,9 +311,7 @@ impl<const D: usize> Poisson<D> {
             let (fine, coarse) = self.levels.split_at_mut(k + 1);
             fine[k].prolong_add(&coarse[0]);
         }
-        for _ in 0..sweeps {
-            self.levels[k].smooth_reverse();
-        }
+        self.levels[k].smooth_wave(&[1, 0].repeat(sweeps));
     }
 }
 
@@ -670,94 +669,183 @@ impl<const D: usize> Level<D> {
     fn gauss_seidel(&mut self, colour: usize) {
         let mut x = std::mem::take(&mut self.x);
         self.wrap(&mut x);
-        let g = &self.grid;
-        let (lo, hi) = g.interior();
-        let outer = D - 1;
-        let plane = g.stride[outer];
-        let shared = SharedSlice::new(&mut x);
         let mut b = std::mem::take(&mut self.b);
-        let shared_b = SharedSlice::new(&mut b);
-        let (coef, inv) = (&self.coef, &self.inv_diag[..]);
-        let runs = &self.runs;
-        let (c, inv_c) = (self.unit, self.inv_diag_uniform());
-        let pending = self.pending_mean[colour];
-        let level = &*self;
-        colour_planes(g, lo, hi, colour, |k| {
-            // SAFETY: during this half-sweep plane k is written by this task only, and planes k ± 1
-            // (the other parity) are written by no task; of `b`, each task touches its own plane.
-            let (xk, below, above) = unsafe { shared.plane_with_neighbours(k, plane) };
-            let bk = unsafe { shared_b.plane(k, plane) };
-            if let Some(mean) = pending {
-                level.centre_plane(bk, k, mean);
-            }
-            let base = k * plane;
-            let mut sweep = SweepPlane {
-                g,
-                xk,
-                below,
-                above,
-                b: bk,
-                base,
-            };
-            let mut plo = lo;
-            let mut phi = hi;
-            plo[outer] = k;
-            phi[outer] = k + 1;
-            // Consecutive rows of one shape (a uniform middle between coefficient ends of the same
-            // lengths) wait here and are swept together, in groups of `ROWS`.
-            let mut group = RowGroup {
-                first: 0,
-                count: 0,
-                ends: (0, 0),
-            };
-            let len = hi[0] - lo[0];
-            let sweep_group = |sweep: &mut SweepPlane<'_, D>, group: &RowGroup| {
-                sweep.smooth_group(group, len, (c, inv_c), coef, inv);
-            };
-            g.for_rows(plo, phi, |start, len| {
-                let row = runs.of_row(g, start);
-                let ends = match *row {
-                    [m] if m.uniform => Some((0, 0)),
-                    [e, m] if m.uniform => Some((e.last, 0)),
-                    [m, e] if m.uniform => Some((0, len - e.first)),
-                    [e, m, f] if m.uniform => Some((e.last, len - f.first)),
-                    _ => None,
-                };
-                let fits = ends.filter(|(p, s)| D >= 3 && len >= p + s + ROWS);
-                if group.count > 0 && (fits != Some(group.ends) || group.count == ROWS) {
-                    sweep_group(&mut sweep, &group);
-                    group.count = 0;
-                }
-                if let Some(ends) = fits {
-                    if group.count == 0 {
-                        group = RowGroup {
-                            first: start - base,
-                            count: 0,
-                            ends,
-                        };
-                    }
-                    group.count += 1;
-                    return;
-                }
-                for run in row {
-                    let (l0, len) = (start - base + run.first, run.last - run.first);
-                    sweep.smooth_run(l0, len, run.uniform, (c, inv_c), coef, inv);
-                }
+        {
+            let (lo, hi) = self.grid.interior();
+            let (shared, shared_b) = (SharedSlice::new(&mut x), SharedSlice::new(&mut b));
+            let pending = self.pending_mean[colour];
+            colour_planes(&self.grid, lo, hi, colour, |k| {
+                // SAFETY: during this half-sweep plane k is written by this task only, and planes
+                // k ± 1 (the other parity) are written by no task; of `b`, each task touches its
+                // own plane.
+                unsafe { self.smooth_plane(&shared, &shared_b, k, pending) }
             });
-            if group.count > 0 {
-                sweep_group(&mut sweep, &group);
-            }
-        });
+        }
         self.x = x;
         self.b = b;
         self.pending_mean[colour] = None;
     }
 
+    /// Half-sweeps of the parities `colours`, one after another in effect, in one pass over the
+    /// planes ([`colour_wave`]): each plane is smoothed with the same neighbours, so the bits are
+    /// those of [`Level::gauss_seidel`] per colour, while `x` and `b` stream through memory once.
+    ///
+    /// The wave keeps the periodic images current plane by plane (a full wrap per half-sweep would
+    /// see planes of later half-sweeps). Where the planes are too few for it, or an odd periodic
+    /// count makes the first and last plane one parity, the half-sweeps run one after another.
+    fn smooth_wave(&mut self, colours: &[usize]) {
+        let g = &self.grid;
+        let (lo, hi) = g.interior();
+        let outer = D - 1;
+        let (plane, n) = (g.stride[outer], g.n[outer]);
+        let periodic = self.periodic[outer];
+        if !wave_fits(lo, hi, colours.len(), periodic) {
+            colours.iter().for_each(|&c| self.gauss_seidel(c));
+            return;
+        }
+        let mut x = std::mem::take(&mut self.x);
+        self.wrap(&mut x);
+        let mut b = std::mem::take(&mut self.b);
+        {
+            let (shared, shared_b) = (SharedSlice::new(&mut x), SharedSlice::new(&mut b));
+            // Only a parity's first half-sweep subtracts a pending mean.
+            let pending: Vec<Option<f64>> = (0..colours.len())
+                .map(|s| {
+                    let c = colours[s];
+                    (!colours[..s].contains(&c))
+                        .then_some(self.pending_mean[c])
+                        .flatten()
+                })
+                .collect();
+            let level = &*self;
+            colour_wave(lo, hi, colours, periodic, |s, k| {
+                // SAFETY: `colour_wave` runs (s, k) only while no other task writes planes k ± 1 or
+                // touches plane k, and the periodic image of plane k (next to plane hi − 1 or lo)
+                // only while no task smooths the plane beside that image.
+                unsafe {
+                    level.smooth_plane(&shared, &shared_b, k, pending[s]);
+                    let xk = shared.plane(k, plane);
+                    for d in 0..outer {
+                        if level.periodic[d] {
+                            crate::boundary::wrap(g, d, xk);
+                        }
+                    }
+                    if periodic {
+                        let image = if k < lo[outer] + GHOST {
+                            Some(k + n)
+                        } else if k + GHOST >= hi[outer] {
+                            Some(k - n)
+                        } else {
+                            None
+                        };
+                        if let Some(image) = image {
+                            shared.plane(image, plane).copy_from_slice(xk);
+                        }
+                    }
+                }
+            });
+        }
+        self.x = x;
+        self.b = b;
+        for &c in colours {
+            self.pending_mean[c] = None;
+        }
+    }
+
+    /// Smooths plane `k` of `x` (lexicographic within the plane) against `b`, first subtracting
+    /// `pending` from the plane's active right-hand side values if given.
+    ///
+    /// # Safety
+    /// While it runs, no other thread may write planes `k − 1`, `k`, `k + 1` of `x`, read plane `k`
+    /// of `x`, or touch plane `k` of `b`.
+    unsafe fn smooth_plane(
+        &self,
+        x: &SharedSlice<'_>,
+        b: &SharedSlice<'_>,
+        k: usize,
+        pending: Option<f64>,
+    ) {
+        let g = &self.grid;
+        let (lo, hi) = g.interior();
+        let outer = D - 1;
+        let plane = g.stride[outer];
+        let (coef, inv) = (&self.coef, &self.inv_diag[..]);
+        let runs = &self.runs;
+        let (c, inv_c) = (self.unit, self.inv_diag_uniform());
+        // SAFETY: the caller's contract.
+        let (xk, below, above) = unsafe { x.plane_with_neighbours(k, plane) };
+        let bk = unsafe { b.plane(k, plane) };
+        if let Some(mean) = pending {
+            self.centre_plane(bk, k, mean);
+        }
+        let base = k * plane;
+        let mut sweep = SweepPlane {
+            g,
+            xk,
+            below,
+            above,
+            b: bk,
+            base,
+        };
+        let mut plo = lo;
+        let mut phi = hi;
+        plo[outer] = k;
+        phi[outer] = k + 1;
+        // Consecutive rows of one shape (a uniform middle between coefficient ends of the same
+        // lengths) wait here and are swept together, in groups of `ROWS`.
+        let mut group = RowGroup {
+            first: 0,
+            count: 0,
+            ends: (0, 0),
+        };
+        let len = hi[0] - lo[0];
+        let sweep_group = |sweep: &mut SweepPlane<'_, D>, group: &RowGroup| {
+            sweep.smooth_group(group, len, (c, inv_c), coef, inv);
+        };
+        g.for_rows(plo, phi, |start, len| {
+            let row = runs.of_row(g, start);
+            let ends = match *row {
+                [m] if m.uniform => Some((0, 0)),
+                [e, m] if m.uniform => Some((e.last, 0)),
+                [m, e] if m.uniform => Some((0, len - e.first)),
+                [e, m, f] if m.uniform => Some((e.last, len - f.first)),
+                _ => None,
+            };
+            let fits = ends.filter(|(p, s)| D >= 3 && len >= p + s + ROWS);
+            if group.count > 0 && (fits != Some(group.ends) || group.count == ROWS) {
+                sweep_group(&mut sweep, &group);
+                group.count = 0;
+            }
+            if let Some(ends) = fits {
+                if group.count == 0 {
+                    group = RowGroup {
+                        first: start - base,
+                        count: 0,
+                        ends,
+                    };
+                }
+                group.count += 1;
+                return;
+            }
+            for run in row {
+                let (l0, len) = (start - base + run.first, run.last - run.first);
+                sweep.smooth_run(l0, len, run.uniform, (c, inv_c), coef, inv);
+            }
+        });
+        if group.count > 0 {
+            sweep_group(&mut sweep, &group);
+        }
+    }
+
+    /// A full sweep as two half-sweeps one after another (the reference the wave must match).
+    #[cfg(test)]
     fn smooth(&mut self) {
         self.gauss_seidel(0);
         self.gauss_seidel(1);
     }
 
+    /// [`Level::smooth`] in the reverse parity order.
+    #[cfg(test)]
     fn smooth_reverse(&mut self) {
         self.gauss_seidel(1);
         self.gauss_seidel(0);
@@ -1387,6 +1475,58 @@ mod tests {
         assert!(same(&grouped.x, &plain.x), "grouped rows differ");
         assert!(same(&mixed.x, &plain.x), "mixed rows differ");
         assert!(same(&ends.x, &plain.x), "rows with coefficient ends differ");
+    }
+
+    #[test]
+    fn the_wave_of_half_sweeps_gives_the_bits_of_the_half_sweeps_one_after_another() {
+        // Periodic outer planes (even count) and closed ones, a small body's fractional faces, a
+        // pending mean, and 1, 2 and 3 threads: the wave must match the sequential half-sweeps.
+        let g = Grid::new([26, 24, 40], 1.0, [0.0; 3]).unwrap();
+        let faces = [
+            vec![([5, 3, 2], 0.5), ([6, 3, 39], 0.25)],
+            vec![([2, 4, 20], 0.75)],
+            vec![([7, 7, 0], 0.4), ([9, 2, 21], 0.0)],
+        ];
+        for periodic in [[true; 3], [false, true, false]] {
+            let poisson = with_body_faces(&g, periodic, faces.clone());
+            let mut reference = poisson.levels.into_iter().next().unwrap();
+            reference.x = (0..g.len())
+                .map(|i| ((i * 7919) % 97) as f64 / 48.0 - 1.0)
+                .collect();
+            reference.b = (0..g.len())
+                .map(|i| ((i * 104_729) % 89) as f64 / 44.0 - 1.0)
+                .collect();
+            reference.pending_mean = [Some(0.0625); 2];
+            let start = reference.clone();
+            reference.smooth();
+            reference.smooth();
+            reference.smooth_reverse();
+            reference.wrap_x();
+            for threads in 1..=3 {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let mut wave = start.clone();
+                pool.install(|| {
+                    wave.smooth_wave(&[0, 1, 0, 1]);
+                    wave.smooth_wave(&[1, 0]);
+                });
+                wave.wrap_x();
+                assert_eq!(wave.pending_mean, [None; 2]);
+                let same =
+                    |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+                let case = format!("periodic {periodic:?}, {threads} threads");
+                assert!(
+                    same(&wave.b, &reference.b),
+                    "right-hand sides differ: {case}"
+                );
+                assert!(
+                    same(&wave.x, &reference.x),
+                    "smoothed values differ: {case}"
+                );
+            }
+        }
     }
 
     #[test]
