@@ -292,6 +292,27 @@ pub fn at(s: &[f64], i: usize) -> f64 {
     unsafe { *s.get_unchecked(i) }
 }
 
+/// Values of a padded array from flat index `start` on, indexed by flat index: the planes a task
+/// of a plane-zebra sweep may read while other tasks write other planes.
+#[derive(Clone, Copy)]
+pub struct Window<'a> {
+    values: &'a [f64],
+    start: usize,
+}
+
+impl<'a> Window<'a> {
+    /// The whole array.
+    pub fn whole(values: &'a [f64]) -> Self {
+        Self { values, start: 0 }
+    }
+
+    /// The `n` values from flat index `i` on; panics outside the window.
+    #[inline(always)]
+    pub fn slice(&self, i: usize, n: usize) -> &'a [f64] {
+        &self.values[i - self.start..i - self.start + n]
+    }
+}
+
 /// A slice shared between threads for the plane-zebra Gauss–Seidel sweep, where each task writes only
 /// its own plane and reads that plane and the neighbouring planes of the other parity.
 pub struct SharedSlice<'a> {
@@ -325,6 +346,24 @@ impl<'a> SharedSlice<'a> {
         assert!((k + 1) * plane <= self.len, "plane {k} out of range");
         // SAFETY: in bounds (checked above); exclusivity is the caller's contract.
         unsafe { std::slice::from_raw_parts_mut(self.ptr.add(k * plane), plane) }
+    }
+
+    /// Planes `k .. k + count` (of `plane` values each) as a read-only [`Window`].
+    ///
+    /// # Safety
+    /// While the window lives, no other thread may write those planes. Panics unless they lie
+    /// inside the slice.
+    pub unsafe fn window(&self, k: usize, count: usize, plane: usize) -> Window<'_> {
+        assert!(
+            (k + count) * plane <= self.len,
+            "planes {k}+{count} out of range"
+        );
+        // SAFETY: in bounds (checked above); the absence of writers is the caller's contract.
+        let values = unsafe { std::slice::from_raw_parts(self.ptr.add(k * plane), count * plane) };
+        Window {
+            values,
+            start: k * plane,
+        }
     }
 
     /// Plane `k` (of `plane` values) as a mutable slice, with planes `k − 1` and `k + 1` read-only.
@@ -373,14 +412,14 @@ pub fn colour_planes<const D: usize>(
     }
 }
 
-/// Fewest planes per chunk of a [`colour_wave`] of `stages` half-sweeps: each chunk leaves
-/// `stages − 1` planes at each of its ends for the second phase, and the regions of two chunk
-/// boundaries (with the planes they read) must not meet.
+/// Fewest planes per chunk of a [`colour_wave`] of `stages` stages: each chunk leaves `stages − 1`
+/// planes at each of its ends for the second phase, and the regions of two cuts (with the planes
+/// their calls read, up to two away) must not meet.
 fn wave_chunk(stages: usize) -> usize {
     2 * stages + 2
 }
 
-/// Whether [`colour_wave`] can run `stages` half-sweeps over the outermost planes of `lo..hi`:
+/// Whether [`colour_wave`] can run `stages` stages over the outermost planes of `lo..hi`:
 /// always for closed ends, and for periodic ones with an even count of at least one chunk (with an
 /// odd count the first and last plane have one parity and read each other's old values).
 pub fn wave_fits<const D: usize>(
@@ -394,27 +433,28 @@ pub fn wave_fits<const D: usize>(
 }
 
 /// Runs `f(s, k)` for every stage `s` and every plane `k` (outermost direction, of `lo..hi`) of
-/// parity `colours[s]`, in an order that gives every call the neighbours it would see if the
-/// stages ran one after another, each in parallel over its planes: (s, k) runs after (s − 1, k ± 1)
-/// and before (s + 1, k ± 1), and no two calls that share a plane run at once. `periodic` makes
-/// the first and last plane neighbours. Requires [`wave_fits`].
+/// parity `parities[s]` (every plane for `None`), in an order that keeps each stage behind the one
+/// before: (s, k) runs after (s − 1, j) and before (s + 1, j) for |j − k| ≤ 1. Calls run at once
+/// only in different chunks, at planes 1 + s + s′ or more apart for stages s and s′ (so adjacent
+/// only for two stage-0 calls beside a cut, which a parity rules out). `periodic` makes the first
+/// and last plane neighbours. Requires [`wave_fits`].
 ///
 /// It is a wave: stage s trails stage s − 1 by one plane, so a few planes stay in cache while all
 /// stages pass over them. The planes are cut into chunks (one per thread), each swept as a
 /// trapezoid that stage by stage leaves one more plane at each cut; a second phase fills those
 /// inverted trapezoids around each cut, stage by stage. Which calls run is independent of the
-/// thread count, and so are the bits of anything whose calls follow the order above.
+/// thread count, and so are the bits of anything whose calls need only the order above.
 pub fn colour_wave<const D: usize>(
     lo: [usize; D],
     hi: [usize; D],
-    colours: &[usize],
+    parities: &[Option<usize>],
     periodic: bool,
     f: impl Fn(usize, usize) + Sync,
 ) {
     let outer = D - 1;
     let (first, end) = (lo[outer], hi[outer]);
     let n = end - first;
-    let stages = colours.len();
+    let stages = parities.len();
     let threads = if parallel(&lo, &hi) {
         rayon::current_num_threads()
     } else {
@@ -423,7 +463,7 @@ pub fn colour_wave<const D: usize>(
     let chunks = threads.min(n / wave_chunk(stages)).max(1);
     let cut = |i: usize| first + i * n / chunks;
     let run = |s: usize, k: usize| {
-        if k % 2 == colours[s] {
+        if parities[s].is_none_or(|c| k % 2 == c) {
             f(s, k);
         }
     };

@@ -11,10 +11,11 @@
 
 use crate::grid::{GHOST, Grid};
 use crate::kernels::{
-    LANES, SharedSlice, at, colour_planes, colour_wave, fold_lanes, par_fill, par_plane_blocks,
-    par_rows_fold, par_rows_max, par_sum, wave_fits,
+    LANES, SharedSlice, Window, at, colour_planes, colour_wave, fold_lanes, par_fill,
+    par_plane_blocks, par_rows_fold, par_rows_max, par_sum, wave_fits,
 };
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Cells per block of the run residual kernels ([`Level::residual_blocks`]: a stack buffer of this
 /// many values).
@@ -283,35 +284,63 @@ impl<const D: usize> Poisson<D> {
             }
         }
         while stats.residual > tol && stats.cycles < self.max_cycles {
-            self.vcycle(0);
+            stats.residual = self.vcycle(0, true);
             stats.cycles += 1;
-            stats.residual = self.levels[0].largest_residual();
         }
         std::mem::swap(&mut self.levels[0].x, x);
         std::mem::swap(&mut self.levels[0].b, b);
         stats
     }
 
-    fn vcycle(&mut self, k: usize) {
+    /// One V-cycle from level `k` down; returns level `k`'s largest residual after it if `measure`
+    /// (measured in the last smoothing wave), else 0.
+    fn vcycle(&mut self, k: usize, measure: bool) -> f64 {
         if k + 1 == self.levels.len() {
             self.levels[k].settle_mean();
             self.levels[k].conjugate_gradients(200, 1e-6);
-            return;
+            return 0.0;
         }
-        let sweeps = self.sweeps;
-        self.levels[k].smooth_wave(&[0, 1].repeat(sweeps));
+        let smooth = |first: usize| [Stage::Smooth(first), Stage::Smooth(1 - first)];
+        let mut down = smooth(0).repeat(self.sweeps);
+        down.extend([Stage::Wait, Stage::Restrict]);
+        let mut up = vec![Stage::Prolong];
+        up.extend(smooth(1).repeat(self.sweeps));
+        if measure {
+            up.push(Stage::Measure);
+        }
         {
             let (fine, coarse) = self.levels.split_at_mut(k + 1);
-            fine[k].wrap_x();
-            fine[k].settle_mean();
-            coarse[0].restrict_residual(&fine[k]);
+            fine[k].smooth_wave(&down, &mut coarse[0]);
         }
-        self.vcycle(k + 1);
-        {
-            let (fine, coarse) = self.levels.split_at_mut(k + 1);
-            fine[k].prolong_add(&coarse[0]);
+        self.vcycle(k + 1, false);
+        let (fine, coarse) = self.levels.split_at_mut(k + 1);
+        fine[k].smooth_wave(&up, &mut coarse[0])
+    }
+}
+
+/// What one stage of a smoothing wave ([`Level::smooth_wave`]) does to each plane it reaches.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stage {
+    /// Adds the coarse correction to the plane ([`Level::prolong_add`]).
+    Prolong,
+    /// A Gauss–Seidel half-sweep: smooths the plane if it has this parity.
+    Smooth(usize),
+    /// Nothing: the stage after it reads two planes below its own, so it trails by one more.
+    Wait,
+    /// At the last child plane of a coarse plane: that plane's restricted residual
+    /// ([`Level::restrict_residual`]).
+    Restrict,
+    /// The plane's largest residual ([`Level::largest_residual`]).
+    Measure,
+}
+
+impl Stage {
+    /// The parity of the planes the stage acts on (`None`: all).
+    fn parity(self) -> Option<usize> {
+        match self {
+            Stage::Smooth(c) => Some(c),
+            _ => None,
         }
-        self.levels[k].smooth_wave(&[1, 0].repeat(sweeps));
     }
 }
 
@@ -381,16 +410,13 @@ impl<const D: usize> Level<D> {
     /// run's length), from slices of `x` shifted by each neighbour's stride so the loop vectorises;
     /// the arithmetic of [`Level::apply`] with every coefficient `unit` (same bits).
     #[inline(always)]
-    fn uniform_residuals(&self, x: &[f64], first: usize, v: &[f64], out: &mut [f64]) {
+    fn uniform_residuals(&self, x: Window<'_>, first: usize, v: &[f64], out: &mut [f64]) {
         let n = out.len();
         let (v, c) = (&v[..n], self.unit);
-        let centre = &x[first..first + n];
+        let centre = x.slice(first, n);
         let neighbours: [[&[f64]; 2]; D] = std::array::from_fn(|d| {
             let st = self.grid.stride[d];
-            [
-                &x[first + st..first + st + n],
-                &x[first - st..first - st + n],
-            ]
+            [x.slice(first + st, n), x.slice(first - st, n)]
         });
         for k in 0..n {
             let xi = centre[k];
@@ -406,18 +432,18 @@ impl<const D: usize> Level<D> {
     /// on its inactive ones: [`Level::uniform_residuals`] with the coefficient arrays read as shifted
     /// slices too (the arithmetic of [`Level::apply`], same bits).
     #[inline(always)]
-    fn coefficient_residuals(&self, x: &[f64], first: usize, v: &[f64], out: &mut [f64]) {
+    fn coefficient_residuals(&self, x: Window<'_>, first: usize, v: &[f64], out: &mut [f64]) {
         let n = out.len();
         let v = &v[..n];
         let inv = &self.inv_diag[first..first + n];
-        let centre = &x[first..first + n];
+        let centre = x.slice(first, n);
         let terms: [[&[f64]; 4]; D] = std::array::from_fn(|d| {
             let (st, c) = (self.grid.stride[d], &self.coef[d]);
             [
                 &c[first + st..first + st + n],
-                &x[first + st..first + st + n],
+                x.slice(first + st, n),
                 &c[first..first + n],
-                &x[first - st..first - st + n],
+                x.slice(first - st, n),
             ]
         });
         for k in 0..n {
@@ -436,7 +462,7 @@ impl<const D: usize> Level<D> {
     #[inline(always)]
     fn residual_blocks(
         &self,
-        x: &[f64],
+        x: Window<'_>,
         first: usize,
         v: &[f64],
         uniform: bool,
@@ -452,7 +478,14 @@ impl<const D: usize> Level<D> {
 
     /// [`Level::uniform_residuals`] or [`Level::coefficient_residuals`], as the run is uniform or not.
     #[inline(always)]
-    fn run_residuals(&self, x: &[f64], first: usize, v: &[f64], uniform: bool, out: &mut [f64]) {
+    fn run_residuals(
+        &self,
+        x: Window<'_>,
+        first: usize,
+        v: &[f64],
+        uniform: bool,
+        out: &mut [f64],
+    ) {
         if uniform {
             self.uniform_residuals(x, first, v, out);
         } else {
@@ -479,7 +512,7 @@ impl<const D: usize> Level<D> {
         let mut r = std::mem::take(&mut self.r);
         let g = &self.grid;
         let m = par_rows_max(g, &mut r, lo, hi, |start, row| {
-            self.residual_row(&x, start, row);
+            self.residual_row(Window::whole(&x), Window::whole(&self.b), start, row);
             row.iter()
                 .fold(0.0, |m: f64, v| if v.abs() > m { v.abs() } else { m })
         });
@@ -491,13 +524,33 @@ impl<const D: usize> Level<D> {
     /// `b − A x` on the interior row starting at flat index `start` into `row` (0 on inactive
     /// cells); `x` must have its periodic images filled.
     #[inline(always)]
-    fn residual_row(&self, x: &[f64], start: usize, row: &mut [f64]) {
+    fn residual_row(&self, x: Window<'_>, b: Window<'_>, start: usize, row: &mut [f64]) {
         for run in self.runs.of_row(&self.grid, start) {
             let cells = &mut row[run.first..run.last];
             let first = start + run.first;
-            let b = &self.b[first..first + cells.len()];
+            let b = b.slice(first, cells.len());
             self.run_residuals(x, first, b, run.uniform, cells);
         }
+    }
+
+    /// The largest `|b − A x|` over the active cells of the interior row starting at flat index
+    /// `start`, whose right-hand side is `row`.
+    #[inline(always)]
+    fn row_largest_residual(&self, x: Window<'_>, start: usize, row: &[f64]) -> f64 {
+        // Maxima in lanes of consecutive cells (exact in any order), so the uniform runs
+        // vectorise.
+        let mut lanes = [0.0; LANES];
+        for run in self.runs.of_row(&self.grid, start) {
+            let first = start + run.first;
+            let cells = &row[run.first..run.last];
+            // Inactive cells give 0, which leaves the maxima (all ≥ 0) as they are.
+            self.residual_blocks(x, first, cells, run.uniform, |t| {
+                fold_lanes(t, &mut lanes, |m, t| if t.abs() > m { t.abs() } else { m });
+            });
+        }
+        lanes
+            .iter()
+            .fold(0.0, |m: f64, &a| if a > m { a } else { m })
     }
 
     /// Sets `b_i = source(i, b_i)` on active cells and 0 on inactive ones, and measures in the same
@@ -572,7 +625,7 @@ impl<const D: usize> Level<D> {
         }
         acc.count += cells.len() as f64;
         let (mut max, mut min) = ([acc.max; LANES], [acc.min; LANES]);
-        self.residual_blocks(x, first, cells, true, |t| {
+        self.residual_blocks(Window::whole(x), first, cells, true, |t| {
             fold_lanes(t, &mut max, |m, t| if t > m { t } else { m });
             fold_lanes(t, &mut min, |m, t| if t < m { t } else { m });
         });
@@ -627,20 +680,7 @@ impl<const D: usize> Level<D> {
         let mut b = std::mem::take(&mut self.b);
         let g = &self.grid;
         let m = par_rows_max(g, &mut b, lo, hi, |start, row| {
-            // Maxima in lanes of consecutive cells (exact in any order), so the uniform runs
-            // vectorise.
-            let mut lanes = [0.0; LANES];
-            for run in self.runs.of_row(g, start) {
-                let first = start + run.first;
-                let cells = &row[run.first..run.last];
-                // Inactive cells give 0, which leaves the maxima (all ≥ 0) as they are.
-                self.residual_blocks(&x, first, cells, run.uniform, |t| {
-                    fold_lanes(t, &mut lanes, |m, t| if t.abs() > m { t.abs() } else { m });
-                });
-            }
-            lanes
-                .iter()
-                .fold(0.0, |m: f64, &a| if a > m { a } else { m })
+            self.row_largest_residual(Window::whole(&x), start, row)
         });
         self.b = b;
         self.x = x;
@@ -686,60 +726,85 @@ impl<const D: usize> Level<D> {
         self.pending_mean[colour] = None;
     }
 
-    /// Half-sweeps of the parities `colours`, one after another in effect, in one pass over the
-    /// planes ([`colour_wave`]): each plane is smoothed with the same neighbours, so the bits are
-    /// those of [`Level::gauss_seidel`] per colour, while `x` and `b` stream through memory once.
+    /// The `stages` one after another in effect, in one pass over the planes ([`colour_wave`]):
+    /// each plane is worked on with the same neighbours as in [`Level::stages_in_turn`], so the
+    /// bits are the same, while `x` and `b` stream through memory once. `coarse` is the next
+    /// coarser level (for [`Stage::Prolong`] and [`Stage::Restrict`]). Returns the largest residual
+    /// if a stage measures it, else 0.
     ///
     /// The wave keeps the periodic images current plane by plane (a full wrap per half-sweep would
-    /// see planes of later half-sweeps). Where the planes are too few for it, or an odd periodic
-    /// count makes the first and last plane one parity, the half-sweeps run one after another.
-    fn smooth_wave(&mut self, colours: &[usize]) {
+    /// see planes of later stages). Where the planes are too few for it, or an odd periodic count
+    /// makes the first and last plane one parity, the stages run in turn.
+    fn smooth_wave(&mut self, stages: &[Stage], coarse: &mut Level<D>) -> f64 {
         let g = &self.grid;
         let (lo, hi) = g.interior();
         let outer = D - 1;
-        let (plane, n) = (g.stride[outer], g.n[outer]);
+        let plane = g.stride[outer];
         let periodic = self.periodic[outer];
-        if !wave_fits(lo, hi, colours.len(), periodic) {
-            colours.iter().for_each(|&c| self.gauss_seidel(c));
-            return;
+        if !wave_fits(lo, hi, stages.len(), periodic) {
+            return self.stages_in_turn(stages, coarse);
+        }
+        // A pending mean is subtracted by the first half-sweep of its parity; without one, first.
+        if (0..2).any(|c| self.pending_mean[c].is_some() && !stages.contains(&Stage::Smooth(c))) {
+            self.settle_mean();
         }
         let mut x = std::mem::take(&mut self.x);
-        self.wrap(&mut x);
+        if stages.first() != Some(&Stage::Prolong) {
+            // (A first prolongation refreshes every image as it goes.)
+            self.wrap(&mut x);
+        }
         let mut b = std::mem::take(&mut self.b);
+        let restricting = stages.contains(&Stage::Restrict);
+        let mut coarse_b = if restricting {
+            std::mem::take(&mut coarse.b)
+        } else {
+            Vec::new()
+        };
+        let largest = AtomicU64::new(0.0f64.to_bits());
         {
-            let (shared, shared_b) = (SharedSlice::new(&mut x), SharedSlice::new(&mut b));
-            // Only a parity's first half-sweep subtracts a pending mean.
-            let pending: Vec<Option<f64>> = (0..colours.len())
-                .map(|s| {
-                    let c = colours[s];
-                    (!colours[..s].contains(&c))
-                        .then_some(self.pending_mean[c])
-                        .flatten()
+            let shared = SharedSlice::new(&mut x);
+            let shared_b = SharedSlice::new(&mut b);
+            let shared_coarse_b = SharedSlice::new(&mut coarse_b);
+            let pending: Vec<Option<f64>> = (0..stages.len())
+                .map(|s| match stages[s] {
+                    Stage::Smooth(c) if !stages[..s].contains(&stages[s]) => self.pending_mean[c],
+                    _ => None,
                 })
                 .collect();
-            let level = &*self;
-            colour_wave(lo, hi, colours, periodic, |s, k| {
-                // SAFETY: `colour_wave` runs (s, k) only while no other task writes planes k ± 1 or
-                // touches plane k, and the periodic image of plane k (next to plane hi − 1 or lo)
-                // only while no task smooths the plane beside that image.
+            let parities: Vec<Option<usize>> = stages.iter().map(|s| s.parity()).collect();
+            let (level, coarse) = (&*self, &*coarse);
+            colour_wave(lo, hi, &parities, periodic, |s, k| {
+                // SAFETY: `colour_wave` runs (s, k) after every earlier stage is done with planes
+                // k − 1 ..= k + 1 and while no other task touches planes k − 2 ..= k + 2 (two stages
+                // apart at least, or a parity apart at stage 0), so the planes each stage writes
+                // (k, and k's periodic image next to plane lo or hi − 1) and reads are its own.
                 unsafe {
-                    level.smooth_plane(&shared, &shared_b, k, pending[s]);
-                    let xk = shared.plane(k, plane);
-                    for d in 0..outer {
-                        if level.periodic[d] {
-                            crate::boundary::wrap(g, d, xk);
+                    match stages[s] {
+                        Stage::Smooth(_) => {
+                            level.smooth_plane(&shared, &shared_b, k, pending[s]);
+                            level.refresh_images(&shared, k);
                         }
-                    }
-                    if periodic {
-                        let image = if k < lo[outer] + GHOST {
-                            Some(k + n)
-                        } else if k + GHOST >= hi[outer] {
-                            Some(k - n)
-                        } else {
-                            None
-                        };
-                        if let Some(image) = image {
-                            shared.plane(image, plane).copy_from_slice(xk);
+                        Stage::Prolong => {
+                            level.prolong_plane(coarse, k, shared.plane(k, plane));
+                            level.refresh_images(&shared, k);
+                        }
+                        Stage::Wait => {}
+                        Stage::Restrict => {
+                            let last_child = (k - lo[outer]) % 2 == 1 || k + 1 == hi[outer];
+                            if last_child {
+                                let x = shared.window(k - 2, 4, plane);
+                                let b = shared_b.window(k - 1, 2, plane);
+                                let kc = (k - GHOST) / 2 + GHOST;
+                                let cplane = coarse.grid.stride[outer];
+                                let cb = shared_coarse_b.plane(kc, cplane);
+                                coarse.restrict_plane(level, x, b, kc, cb);
+                            }
+                        }
+                        Stage::Measure => {
+                            let x = shared.window(k - 1, 3, plane);
+                            let b = shared_b.window(k, 1, plane);
+                            let m = level.plane_largest_residual(x, b, k);
+                            largest.fetch_max(m.to_bits(), Ordering::Relaxed);
                         }
                     }
                 }
@@ -747,9 +812,85 @@ impl<const D: usize> Level<D> {
         }
         self.x = x;
         self.b = b;
-        for &c in colours {
-            self.pending_mean[c] = None;
+        if restricting {
+            coarse.b = coarse_b;
+            coarse.x.iter_mut().for_each(|v| *v = 0.0);
         }
+        for stage in stages {
+            if let Stage::Smooth(c) = *stage {
+                self.pending_mean[c] = None;
+            }
+        }
+        f64::from_bits(largest.into_inner())
+    }
+
+    /// The `stages` of a [`Level::smooth_wave`] one after another, each over all planes.
+    fn stages_in_turn(&mut self, stages: &[Stage], coarse: &mut Level<D>) -> f64 {
+        let mut largest = 0.0;
+        for stage in stages {
+            match *stage {
+                Stage::Prolong => self.prolong_add(coarse),
+                Stage::Smooth(c) => self.gauss_seidel(c),
+                Stage::Wait => {}
+                Stage::Restrict => {
+                    self.wrap_x();
+                    self.settle_mean();
+                    coarse.restrict_residual(self);
+                }
+                Stage::Measure => largest = self.largest_residual(),
+            }
+        }
+        largest
+    }
+
+    /// After plane `k` of `x` changed in a wave: its periodic images within the plane, and across
+    /// the outermost direction if it is one of the planes the ghost planes mirror.
+    ///
+    /// # Safety
+    /// While it runs, no other thread may touch plane `k` or its image across the outermost
+    /// direction.
+    unsafe fn refresh_images(&self, x: &SharedSlice<'_>, k: usize) {
+        let g = &self.grid;
+        let (lo, hi) = g.interior();
+        let outer = D - 1;
+        let (plane, n) = (g.stride[outer], g.n[outer]);
+        // SAFETY: the caller's contract.
+        let xk = unsafe { x.plane(k, plane) };
+        for d in 0..outer {
+            if self.periodic[d] {
+                crate::boundary::wrap(g, d, xk);
+            }
+        }
+        if self.periodic[outer] {
+            let image = if k < lo[outer] + GHOST {
+                Some(k + n)
+            } else if k + GHOST >= hi[outer] {
+                Some(k - n)
+            } else {
+                None
+            };
+            if let Some(image) = image {
+                // SAFETY: the caller's contract.
+                unsafe { x.plane(image, plane) }.copy_from_slice(xk);
+            }
+        }
+    }
+
+    /// The largest `|b − A x|` over the active cells of plane `k` (outermost direction), from
+    /// windows holding planes `k − 1 ..= k + 1` of `x` and plane `k` of `b`.
+    fn plane_largest_residual(&self, x: Window<'_>, b: Window<'_>, k: usize) -> f64 {
+        let g = &self.grid;
+        let (mut plo, mut phi) = g.interior();
+        plo[D - 1] = k;
+        phi[D - 1] = k + 1;
+        let mut largest = 0.0;
+        g.for_rows(plo, phi, |start, len| {
+            largest = f64::max(
+                largest,
+                self.row_largest_residual(x, start, b.slice(start, len)),
+            );
+        });
+        largest
     }
 
     /// Smooths plane `k` of `x` (lexicographic within the plane) against `b`, first subtracting
@@ -906,74 +1047,114 @@ impl<const D: usize> Level<D> {
     /// children, and its `x` to 0. The fine residual is formed row by row as it is summed, never
     /// stored; the fine `x` must have its periodic images filled.
     fn restrict_residual(&mut self, fine: &Level<D>) {
-        let g = self.grid.clone();
-        let (lo, hi) = g.interior();
-        let fg = &fine.grid;
-        let fine_len = fg.n[0];
-        crate::kernels::par_rows(&g, &mut self.b, lo, hi, |start, row| {
-            let j = g.unflat(start);
-            let child0 = fg.flat(j.map(|c| 2 * (c - GHOST) + GHOST));
-            // The fine rows of this row's children (across directions ≥ 1) that exist, and their
-            // residuals (in a buffer each thread keeps).
-            FINE_ROWS.with_borrow_mut(|residuals| {
-                let mut count = 0;
-                for m in 0..(1usize << (D - 1)) {
-                    let mut off = 0;
-                    let mut ok = true;
-                    for d in 1..D {
-                        if (m >> (d - 1)) & 1 == 1 {
-                            ok &= 2 * (j[d] - GHOST) + 1 < fg.n[d];
-                            off += fg.stride[d];
-                        }
-                    }
-                    if ok {
-                        let buffer: &mut Vec<f64> = &mut residuals[count];
-                        buffer.resize(fine_len, 0.0);
-                        fine.residual_row(&fine.x, child0 + off, buffer);
-                        count += 1;
-                    }
-                }
-                for (k, v) in row.iter_mut().enumerate() {
-                    let pair = 2 * (j[0] - GHOST + k) + 1 < fg.n[0];
-                    let mut s = 0.0;
-                    for r in &residuals[..count] {
-                        s += r[2 * k];
-                        if pair {
-                            s += r[2 * k + 1];
-                        }
-                    }
-                    *v = s;
-                }
-            });
+        let (lo, hi) = self.grid.interior();
+        let (x, b) = (Window::whole(&fine.x), Window::whole(&fine.b));
+        let mut cb = std::mem::take(&mut self.b);
+        crate::kernels::par_rows(&self.grid, &mut cb, lo, hi, |start, row| {
+            self.restrict_row(fine, x, b, start, row);
         });
+        self.b = cb;
         self.x.iter_mut().for_each(|v| *v = 0.0);
     }
 
+    /// The row of this (coarse) level starting at flat index `start`: each cell's value is the sum
+    /// of the fine residual `b − A x` over its children, from the fine level's `x` and `b`.
+    #[inline(always)]
+    fn restrict_row(
+        &self,
+        fine: &Level<D>,
+        x: Window<'_>,
+        b: Window<'_>,
+        start: usize,
+        row: &mut [f64],
+    ) {
+        let fg = &fine.grid;
+        let j = self.grid.unflat(start);
+        let child0 = fg.flat(j.map(|c| 2 * (c - GHOST) + GHOST));
+        // The fine rows of this row's children (across directions ≥ 1) that exist, and their
+        // residuals (in a buffer each thread keeps).
+        FINE_ROWS.with_borrow_mut(|residuals| {
+            let mut count = 0;
+            for m in 0..(1usize << (D - 1)) {
+                let mut off = 0;
+                let mut ok = true;
+                for d in 1..D {
+                    if (m >> (d - 1)) & 1 == 1 {
+                        ok &= 2 * (j[d] - GHOST) + 1 < fg.n[d];
+                        off += fg.stride[d];
+                    }
+                }
+                if ok {
+                    let buffer: &mut Vec<f64> = &mut residuals[count];
+                    buffer.resize(fg.n[0], 0.0);
+                    fine.residual_row(x, b, child0 + off, buffer);
+                    count += 1;
+                }
+            }
+            for (k, v) in row.iter_mut().enumerate() {
+                let pair = 2 * (j[0] - GHOST + k) + 1 < fg.n[0];
+                let mut s = 0.0;
+                for r in &residuals[..count] {
+                    s += r[2 * k];
+                    if pair {
+                        s += r[2 * k + 1];
+                    }
+                }
+                *v = s;
+            }
+        });
+    }
+
+    /// [`Level::restrict_residual`] into plane `kc` (outermost direction) of this level's `b`,
+    /// given as `bk`, from windows of the fine `x` and `b` holding the planes it reads.
+    fn restrict_plane(
+        &self,
+        fine: &Level<D>,
+        x: Window<'_>,
+        b: Window<'_>,
+        kc: usize,
+        bk: &mut [f64],
+    ) {
+        let g = &self.grid;
+        let (mut plo, mut phi) = g.interior();
+        plo[D - 1] = kc;
+        phi[D - 1] = kc + 1;
+        let base = kc * g.stride[D - 1];
+        g.for_rows(plo, phi, |start, len| {
+            self.restrict_row(fine, x, b, start, &mut bk[start - base..start - base + len]);
+        });
+    }
+
+    /// Adds the coarse correction, constant over each coarse cell's children, to `x`.
     fn prolong_add(&mut self, coarse: &Level<D>) {
-        let g = self.grid.clone();
-        let (lo, hi) = g.interior();
-        let cg = &coarse.grid;
+        let (lo, hi) = self.grid.interior();
         let outer = D - 1;
-        let plane = g.stride[outer];
-        let cx = &coarse.x;
-        self.x
-            .par_chunks_mut(plane)
+        let plane = self.grid.stride[outer];
+        let mut x = std::mem::take(&mut self.x);
+        x.par_chunks_mut(plane)
             .enumerate()
             .filter(|(k, _)| *k >= lo[outer] && *k < hi[outer])
-            .for_each(|(k, chunk)| {
-                let mut plo = lo;
-                let mut phi = hi;
-                plo[outer] = k;
-                phi[outer] = k + 1;
-                g.for_rows(plo, phi, |start, len| {
-                    let p = g.unflat(start);
-                    let j = cg.flat(p.map(|c| (c - GHOST) / 2 + GHOST));
-                    let row = &mut chunk[start - k * plane..start - k * plane + len];
-                    for (m, v) in row.iter_mut().enumerate() {
-                        *v += cx[j + m / 2];
-                    }
-                });
-            });
+            .for_each(|(k, xk)| self.prolong_plane(coarse, k, xk));
+        self.x = x;
+    }
+
+    /// [`Level::prolong_add`] on plane `k` (outermost direction), given as `xk`.
+    fn prolong_plane(&self, coarse: &Level<D>, k: usize, xk: &mut [f64]) {
+        let g = &self.grid;
+        let (mut plo, mut phi) = g.interior();
+        let outer = D - 1;
+        let base = k * g.stride[outer];
+        plo[outer] = k;
+        phi[outer] = k + 1;
+        let (cg, cx) = (&coarse.grid, &coarse.x);
+        g.for_rows(plo, phi, |start, len| {
+            let p = g.unflat(start);
+            let j = cg.flat(p.map(|c| (c - GHOST) / 2 + GHOST));
+            let row = &mut xk[start - base..start - base + len];
+            for (m, v) in row.iter_mut().enumerate() {
+                *v += cx[j + m / 2];
+            }
+        });
     }
 
     /// Jacobi-preconditioned CG on this level, to a relative residual `rel` or `iters` iterations.
@@ -1478,52 +1659,77 @@ mod tests {
     }
 
     #[test]
-    fn the_wave_of_half_sweeps_gives_the_bits_of_the_half_sweeps_one_after_another() {
-        // Periodic outer planes (even count) and closed ones, a small body's fractional faces, a
-        // pending mean, and 1, 2 and 3 threads: the wave must match the sequential half-sweeps.
-        let g = Grid::new([26, 24, 40], 1.0, [0.0; 3]).unwrap();
+    fn the_smoothing_waves_give_the_bits_of_their_stages_in_turn() {
+        // A V-cycle's two waves on the finest level (smoothing down to the restriction; the
+        // prolongation, smoothing and residual measure up), with periodic outer planes (even
+        // count) and closed ones (odd count: a coarse plane with one child), a small body's faces,
+        // a pending mean, and 1, 2 and 3 threads: the same bits as the stages one after another.
         let faces = [
             vec![([5, 3, 2], 0.5), ([6, 3, 39], 0.25)],
             vec![([2, 4, 20], 0.75)],
             vec![([7, 7, 0], 0.4), ([9, 2, 21], 0.0)],
         ];
-        for periodic in [[true; 3], [false, true, false]] {
-            let poisson = with_body_faces(&g, periodic, faces.clone());
-            let mut reference = poisson.levels.into_iter().next().unwrap();
-            reference.x = (0..g.len())
+        let down = [Stage::Smooth(0), Stage::Smooth(1)].repeat(2);
+        let down = [&down[..], &[Stage::Wait, Stage::Restrict]].concat();
+        let up = [Stage::Smooth(1), Stage::Smooth(0)].repeat(2);
+        let up = [&[Stage::Prolong], &up[..], &[Stage::Measure]].concat();
+        for (n, periodic) in [
+            ([26, 24, 40], [true; 3]),
+            ([26, 24, 41], [false, true, false]),
+        ] {
+            let g = Grid::new(n, 1.0, [0.0; 3]).unwrap();
+            let mut levels = with_body_faces(&g, periodic, faces.clone()).levels;
+            let (fine, coarse) = levels.split_at_mut(1);
+            let (fine, coarse) = (&mut fine[0], &mut coarse[0]);
+            fine.x = (0..g.len())
                 .map(|i| ((i * 7919) % 97) as f64 / 48.0 - 1.0)
                 .collect();
-            reference.b = (0..g.len())
+            fine.b = (0..g.len())
                 .map(|i| ((i * 104_729) % 89) as f64 / 44.0 - 1.0)
                 .collect();
-            reference.pending_mean = [Some(0.0625); 2];
-            let start = reference.clone();
-            reference.smooth();
-            reference.smooth();
-            reference.smooth_reverse();
-            reference.wrap_x();
+            fine.pending_mean = [Some(0.0625); 2];
+            let correction: Vec<f64> = (0..coarse.grid.len())
+                .map(|i| ((i * 31) % 23) as f64 / 11.0 - 1.0)
+                .collect();
+            let run = |fine: &mut Level<3>, coarse: &mut Level<3>, wave: bool| {
+                let pass = |fine: &mut Level<3>, coarse: &mut Level<3>, stages: &[Stage]| {
+                    if wave {
+                        fine.smooth_wave(stages, coarse)
+                    } else {
+                        fine.stages_in_turn(stages, coarse)
+                    }
+                };
+                pass(fine, coarse, &down);
+                let restricted = coarse.b.clone();
+                coarse.x.clone_from(&correction);
+                let largest = pass(fine, coarse, &up);
+                fine.wrap_x();
+                (restricted, largest)
+            };
+            let (mut ref_fine, mut ref_coarse) = (fine.clone(), coarse.clone());
+            let (ref_restricted, ref_largest) = run(&mut ref_fine, &mut ref_coarse, false);
+            assert!(ref_largest > 0.0);
             for threads in 1..=3 {
                 let pool = rayon::ThreadPoolBuilder::new()
                     .num_threads(threads)
                     .build()
                     .unwrap();
-                let mut wave = start.clone();
-                pool.install(|| {
-                    wave.smooth_wave(&[0, 1, 0, 1]);
-                    wave.smooth_wave(&[1, 0]);
-                });
-                wave.wrap_x();
-                assert_eq!(wave.pending_mean, [None; 2]);
+                let (mut f, mut c) = (fine.clone(), coarse.clone());
+                let (restricted, largest) = pool.install(|| run(&mut f, &mut c, true));
                 let same =
                     |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
                 let case = format!("periodic {periodic:?}, {threads} threads");
+                assert_eq!(f.pending_mean, [None; 2], "{case}");
+                assert!(same(&f.b, &ref_fine.b), "right-hand sides differ: {case}");
                 assert!(
-                    same(&wave.b, &reference.b),
-                    "right-hand sides differ: {case}"
+                    same(&restricted, &ref_restricted),
+                    "restrictions differ: {case}"
                 );
-                assert!(
-                    same(&wave.x, &reference.x),
-                    "smoothed values differ: {case}"
+                assert!(same(&f.x, &ref_fine.x), "smoothed values differ: {case}");
+                assert_eq!(
+                    largest.to_bits(),
+                    ref_largest.to_bits(),
+                    "residuals differ: {case}"
                 );
             }
         }
