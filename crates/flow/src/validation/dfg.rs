@@ -33,6 +33,22 @@ pub struct DfgSample {
 
 /// The channel flow with `m` refinements of the base spacing 0.01 m (`D/h = 10 m`), peak inflow `um`.
 pub fn simulation(m: usize, um: f64, cfl: f64) -> Result<Simulation<2>, FlowError> {
+    simulation_with(m, um, settings(m, um, cfl))
+}
+
+/// The channel's numerical settings at refinement `m`, peak inflow `um` (m/s) and Courant number
+/// `cfl`: ν = 1e-3 m²/s, velocity scale the mean inflow, 0.8 of the viscous limit, the rest the
+/// defaults of [`FlowSettings::new`].
+pub fn settings(m: usize, um: f64, cfl: f64) -> FlowSettings {
+    let mean = 2.0 * um / 3.0;
+    let mut s = FlowSettings::new(1e-3, mean, 0.01 / m as f64);
+    s.cfl = cfl;
+    s.viscous_limit = 0.8;
+    s
+}
+
+/// [`simulation`] with other `settings` (for example a tighter pressure tolerance).
+pub fn simulation_with(m: usize, um: f64, s: FlowSettings) -> Result<Simulation<2>, FlowError> {
     let h = 0.01 / m as f64;
     let grid = Grid::new([220 * m, 41 * m], h, [0.0, 0.0])?;
     let bc = Boundaries {
@@ -41,10 +57,6 @@ pub fn simulation(m: usize, um: f64, cfl: f64) -> Result<Simulation<2>, FlowErro
             [Side::NoSlip, Side::NoSlip],
         ],
     };
-    let mean = 2.0 * um / 3.0;
-    let mut s = FlowSettings::new(1e-3, mean, h);
-    s.cfl = cfl;
-    s.viscous_limit = 0.8;
     let body: Box<dyn Body<2>> = Box::new(Ball {
         centre: CENTRE,
         radius: 0.5 * DIAMETER,
