@@ -775,9 +775,12 @@ impl<const D: usize> Level<D> {
             let (level, coarse) = (&*self, &*coarse);
             colour_wave(lo, hi, &parities, periodic, |s, k| {
                 // SAFETY: `colour_wave` runs (s, k) after every earlier stage is done with planes
-                // k − 1 ..= k + 1 and while no other task touches planes k − 2 ..= k + 2 (two stages
-                // apart at least, or a parity apart at stage 0), so the planes each stage writes
-                // (k, and k's periodic image next to plane lo or hi − 1) and reads are its own.
+                // k − 1 ..= k + 1, and calls that run at once lie 1 + s + s′ planes apart or more. A
+                // call writes plane k (and its periodic image beside plane hi or lo − 1, which only
+                // stage-0 calls at lo or hi − 1 read) and reads planes k − 1 ..= k + 1, the
+                // restriction (stage 5 or later) k − 2 too. So a write and a read of one plane at
+                // once would need two stage-0 calls side by side, of different parities when they
+                // smooth, or plane-local when they prolong.
                 unsafe {
                     match stages[s] {
                         Stage::Smooth(_) => {
