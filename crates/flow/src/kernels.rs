@@ -321,7 +321,7 @@ pub struct SharedSlice<'a> {
     _life: std::marker::PhantomData<&'a mut [f64]>,
 }
 
-// SAFETY: used only by the plane-zebra sweeps (`colour_planes`, `colour_wave`), whose tasks each
+// SAFETY: used only by the plane-zebra sweeps (`colour_wave`), whose tasks each
 // write one plane and read only that plane and planes no task writes at the same time.
 unsafe impl Sync for SharedSlice<'_> {}
 unsafe impl Send for SharedSlice<'_> {}
@@ -391,24 +391,6 @@ impl<'a> SharedSlice<'a> {
                 std::slice::from_raw_parts(self.ptr.add((k + 1) * plane), plane),
             )
         }
-    }
-}
-
-/// Calls `f(k)` for every plane `k` (of the outermost direction) of the box whose index has parity
-/// `colour`, in parallel over those planes: the plane-zebra ordering of Gauss–Seidel.
-pub fn colour_planes<const D: usize>(
-    _grid: &Grid<D>,
-    lo: [usize; D],
-    hi: [usize; D],
-    colour: usize,
-    f: impl Fn(usize) + Sync,
-) {
-    let outer = D - 1;
-    let planes = (lo[outer]..hi[outer]).filter(|k| k % 2 == colour);
-    if parallel(&lo, &hi) {
-        planes.collect::<Vec<_>>().into_par_iter().for_each(&f);
-    } else {
-        planes.for_each(f);
     }
 }
 

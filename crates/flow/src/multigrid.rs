@@ -11,8 +11,8 @@
 
 use crate::grid::{GHOST, Grid};
 use crate::kernels::{
-    LANES, SharedSlice, Window, at, colour_planes, colour_wave, fold_lanes, par_fill,
-    par_plane_blocks, par_rows_fold, par_rows_max, par_sum, wave_fits,
+    LANES, SharedSlice, Window, at, colour_wave, fold_lanes, par_fill, par_plane_blocks,
+    par_rows_fold, par_rows_max, par_sum, wave_fits,
 };
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -714,7 +714,10 @@ impl<const D: usize> Level<D> {
             let (lo, hi) = self.grid.interior();
             let (shared, shared_b) = (SharedSlice::new(&mut x), SharedSlice::new(&mut b));
             let pending = self.pending_mean[colour];
-            colour_planes(&self.grid, lo, hi, colour, |k| {
+            // A wave of one stage: the planes of one parity, in parallel. Its planes beside the
+            // periodic wrap read the images filled above, not each other, so the wave need not
+            // treat the ends as neighbours (and an odd periodic count is fine).
+            colour_wave(lo, hi, &[Some(colour)], false, |_, k| {
                 // SAFETY: during this half-sweep plane k is written by this task only, and planes
                 // k ± 1 (the other parity) are written by no task; of `b`, each task touches its
                 // own plane.
