@@ -40,6 +40,11 @@ pub fn update_range<const D: usize>(
 /// once and carried to the neighbouring cell; the block boundaries compute it twice.
 const PLANES_PER_BLOCK: usize = 8;
 
+/// Rows (direction 1) per strip of a block in 3D: a block is swept strip by strip, each strip
+/// through all its planes, so the planes every component reads stay in the core's cache. The
+/// first row of a strip computes its low faces' fluxes again.
+const ROWS_PER_STRIP: usize = 32;
+
 /// The flux of [`flux_row`] through one face from its transporting velocities `vel_lo` and
 /// `vel_hi` and the four cells of component `a` across it, `far_lo, lo | hi, far_hi`.
 ///
@@ -349,10 +354,10 @@ pub enum Output<'a, const D: usize> {
 /// `r_a = −∇·(u u_a) + ν ∇² u_a` (kinematic, per unit mass), or the explicit step `output` asks for,
 /// on the update range of every component; `out` is left alone elsewhere.
 ///
-/// Every face flux is evaluated once per block of planes and carried along the row (direction 0),
-/// to the next row (the directions in between) and to the next plane (the outermost direction).
-/// Within a block the components take turns plane by plane, so the planes of `u` that every
-/// component reads come from the cache for all but the first.
+/// Every face flux is evaluated once per block of planes (in 3D, per strip of rows of a block) and
+/// carried along the row (direction 0), to the next row (the directions in between) and to the
+/// next plane (the outermost direction). Within a block the components take turns plane by plane,
+/// so the planes of `u` that every component reads come from the cache for all but the first.
 pub fn rhs<const D: usize>(
     grid: &Grid<D>,
     bc: &Boundaries<D>,
@@ -367,45 +372,58 @@ pub fn rhs<const D: usize>(
     let outer = D - 1;
     let plane = grid.stride[outer];
     let outs = out.each_mut().map(|o| &mut o[..]);
+    let (first_row, last_row) = (grid.interior().0[1], grid.interior().1[1]);
+    let strip = if D > 2 {
+        ROWS_PER_STRIP
+    } else {
+        last_row - first_row
+    };
     par_plane_blocks(grid, outs, PLANES_PER_BLOCK, |k0, k1, mut chunks| {
-        // Each component's part of the block: its update range, cut to the block's planes.
-        let mut blocks: [Option<(Block<'_, D>, Carry<D>)>; D] = std::array::from_fn(|a| {
-            let (mut lo, mut hi) = update_range(grid, bc, a);
-            lo[outer] = lo[outer].max(k0);
-            hi[outer] = hi[outer].min(k1);
-            if (0..D).any(|d| lo[d] >= hi[d]) {
-                return None;
-            }
-            let block = Block {
-                g: grid,
-                u,
-                a,
-                lo,
-                hi,
-                nu_h,
-                inv_h,
-                output,
-            };
-            let carry = Carry::new(&block);
-            Some((block, carry))
-        });
-        for k in k0..k1 {
-            for (part, chunk) in blocks.iter_mut().zip(chunks.iter_mut()) {
-                let Some((block, carry)) = part else {
-                    continue;
-                };
-                if k < block.lo[outer] || k >= block.hi[outer] {
-                    continue;
+        for r0 in (first_row..last_row).step_by(strip) {
+            // Each component's part of the block: its update range, cut to the block's planes and,
+            // in 3D, to the strip's rows.
+            let mut blocks: [Option<(Block<'_, D>, Carry<D>)>; D] = std::array::from_fn(|a| {
+                let (mut lo, mut hi) = update_range(grid, bc, a);
+                lo[outer] = lo[outer].max(k0);
+                hi[outer] = hi[outer].min(k1);
+                if D > 2 {
+                    lo[1] = lo[1].max(r0);
+                    hi[1] = hi[1].min(r0 + strip);
                 }
-                let base = k0 * plane;
-                match vectors {
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: detected on this processor.
-                    Vectors::Avx512 => unsafe { block.run_avx512(carry, chunk, base, k) },
-                    #[cfg(target_arch = "x86_64")]
-                    // SAFETY: detected on this processor.
-                    Vectors::Avx2 => unsafe { block.run_avx2(carry, chunk, base, k) },
-                    Vectors::Baseline => block.run::<false>(carry, chunk, base, k),
+                if (0..D).any(|d| lo[d] >= hi[d]) {
+                    return None;
+                }
+                let block = Block {
+                    g: grid,
+                    u,
+                    a,
+                    lo,
+                    hi,
+                    nu_h,
+                    inv_h,
+                    output,
+                };
+                let carry = Carry::new(&block);
+                Some((block, carry))
+            });
+            for k in k0..k1 {
+                for (part, chunk) in blocks.iter_mut().zip(chunks.iter_mut()) {
+                    let Some((block, carry)) = part else {
+                        continue;
+                    };
+                    if k < block.lo[outer] || k >= block.hi[outer] {
+                        continue;
+                    }
+                    let base = k0 * plane;
+                    match vectors {
+                        #[cfg(target_arch = "x86_64")]
+                        // SAFETY: detected on this processor.
+                        Vectors::Avx512 => unsafe { block.run_avx512(carry, chunk, base, k) },
+                        #[cfg(target_arch = "x86_64")]
+                        // SAFETY: detected on this processor.
+                        Vectors::Avx2 => unsafe { block.run_avx2(carry, chunk, base, k) },
+                        Vectors::Baseline => block.run::<false>(carry, chunk, base, k),
+                    }
                 }
             }
         }
@@ -626,6 +644,10 @@ mod tests {
         let mut floor = Boundaries::<3>::periodic();
         floor.sides[2] = [Side::NoSlip, Side::NoSlip];
         check_against_faces([8, 5, 19], floor);
+        // More rows than a strip, with walls across them (component 1 starts a row later).
+        let mut sides = Boundaries::<3>::periodic();
+        sides.sides[1] = [Side::NoSlip, Side::Slip];
+        check_against_faces([7, 2 * ROWS_PER_STRIP + 5, 9], sides);
         let mut channel = Boundaries::<2>::periodic();
         channel.sides[1] = [Side::Slip, Side::NoSlip];
         check_against_faces([10, 17], channel);
