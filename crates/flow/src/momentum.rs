@@ -349,6 +349,13 @@ pub enum Output<'a, const D: usize> {
         /// The step (time).
         dt: f64,
     },
+    /// [`Output::Average`] with `base` the output itself: `out` holds the field the step starts
+    /// from and is overwritten by the average. Each face of `out` is read only by its own update,
+    /// so working in place is safe, and it spares the corrector an array.
+    AverageInPlace {
+        /// The step (time).
+        dt: f64,
+    },
 }
 
 /// `r_a = −∇·(u u_a) + ν ∇² u_a` (kinematic, per unit mass), or the explicit step `output` asks for,
@@ -474,10 +481,11 @@ struct Block<'a, const D: usize> {
 
 /// The fluxes a [`Block`] carries from one row and plane to the next: `low[b]` holds, for every
 /// row position in the directions between 1 and `b`, the flux through the low `b`-face of the
-/// current row (the high face of the row before it); `along` is row scratch.
+/// current row (the high face of the row before it); `along` and `sum` are row scratch.
 struct Carry<const D: usize> {
     low: [Vec<f64>; D],
     along: Vec<f64>,
+    sum: Vec<f64>,
 }
 
 impl<const D: usize> Carry<D> {
@@ -496,6 +504,7 @@ impl<const D: usize> Carry<D> {
         Self {
             low,
             along: vec![0.0; len + 1],
+            sum: vec![0.0; len],
         }
     }
 }
@@ -531,12 +540,13 @@ impl<const D: usize> Block<'_, D> {
         let outer = D - 1;
         let len = hi[0] - lo[0];
         let (ua, sa) = (&u[self.a][..], g.stride[self.a]);
-        let Carry { low, along } = carry;
+        let Carry { low, along, sum } = carry;
         let mut p = lo;
         p[outer] = k;
         loop {
             let start = g.flat(p);
-            let row = &mut chunk[start - base..start - base + len];
+            // The fluxes are summed in `row`, then the output is written to `out`.
+            let (row, out) = (&mut sum[..], &mut chunk[start - base..start - base + len]);
             fluxes::<AVX512>(ua, &u[0], start, sa, 1, self.nu_h, along);
             for (m, v) in row.iter_mut().enumerate() {
                 *v = along[m] - along[m + 1];
@@ -552,19 +562,30 @@ impl<const D: usize> Block<'_, D> {
                 slot += (p[b] - lo[b]) * slots;
                 slots *= hi[b] - lo[b];
             }
+            let inv_h = self.inv_h;
             match self.output {
-                Output::Rate => row.iter_mut().for_each(|v| *v *= self.inv_h),
+                Output::Rate => {
+                    for (o, v) in out.iter_mut().zip(row.iter()) {
+                        *o = v * inv_h;
+                    }
+                }
                 Output::Step { base, dt } => {
                     let base = &base[self.a][start..start + len];
-                    for (v, b) in row.iter_mut().zip(base) {
-                        *v = b + dt * (*v * self.inv_h);
+                    for ((o, v), b) in out.iter_mut().zip(row.iter()).zip(base) {
+                        *o = b + dt * (v * inv_h);
                     }
                 }
                 Output::Average { base, dt } => {
                     let base = &base[self.a][start..start + len];
                     let now = &ua[start..start + len];
-                    for ((v, b), n) in row.iter_mut().zip(base).zip(now) {
-                        *v = 0.5 * (n + (b + dt * (*v * self.inv_h)));
+                    for (((o, v), b), n) in out.iter_mut().zip(row.iter()).zip(base).zip(now) {
+                        *o = 0.5 * (n + (b + dt * (v * inv_h)));
+                    }
+                }
+                Output::AverageInPlace { dt } => {
+                    let now = &ua[start..start + len];
+                    for ((o, v), n) in out.iter_mut().zip(row.iter()).zip(now) {
+                        *o = 0.5 * (n + (*o + dt * (v * inv_h)));
                     }
                 }
             }
@@ -664,12 +685,17 @@ mod tests {
         let mut rate: [Vec<f64>; 3] = std::array::from_fn(|_| g.zeros());
         rhs(&g, &bc, 0.01, &u, Output::Rate, &mut rate);
         let untouched = -7.0;
-        let outputs = [
-            Output::Step { base: &base, dt },
-            Output::Average { base: &base, dt },
+        // (output, whether it averages, what `out` holds before).
+        let cases = [
+            (Output::Step { base: &base, dt }, false, None),
+            (Output::Average { base: &base, dt }, true, None),
+            (Output::AverageInPlace { dt }, true, Some(&base)),
         ];
-        for (average, output) in [false, true].into_iter().zip(outputs) {
-            let mut stepped: [Vec<f64>; 3] = std::array::from_fn(|_| vec![untouched; g.len()]);
+        for (output, average, start) in cases {
+            let mut stepped: [Vec<f64>; 3] = match start {
+                Some(start) => start.clone(),
+                None => std::array::from_fn(|_| vec![untouched; g.len()]),
+            };
             rhs(&g, &bc, 0.01, &u, output, &mut stepped);
             for a in 0..3 {
                 let (lo, hi) = update_range(&g, &bc, a);
@@ -678,12 +704,16 @@ mod tests {
                 for i in 0..g.len() {
                     let pred = base[a][i] + dt * rate[a][i];
                     let expected = match (advanced[i], average) {
-                        (false, _) => untouched,
+                        (false, _) => start.map_or(untouched, |s| s[a][i]),
                         (true, false) => pred,
                         (true, true) => 0.5 * (u[a][i] + pred),
                     };
                     let (got, want) = (stepped[a][i].to_bits(), expected.to_bits());
-                    assert_eq!(got, want, "average {average}, component {a}, face {i}");
+                    let in_place = start.is_some();
+                    assert_eq!(
+                        got, want,
+                        "average {average} (in place {in_place}), component {a}, face {i}"
+                    );
                 }
             }
         }

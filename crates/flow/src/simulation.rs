@@ -139,6 +139,8 @@ pub struct Simulation<const D: usize> {
     poisson: Poisson<D>,
     u: [Vec<f64>; D],
     u0: [Vec<f64>; D],
+    /// The corrector's average while the blend or the outflow still needs u⁰; empty where neither
+    /// exists, and the average is formed over u⁰ in place.
     r: [Vec<f64>; D],
     p: Vec<f64>,
     source: Vec<f64>,
@@ -191,10 +193,12 @@ impl<const D: usize> Simulation<D> {
         let periodic = std::array::from_fn(|d| bc.is_periodic(d));
         let poisson = Poisson::new(&grid, periodic);
         let z = grid.zeros();
+        let keeps_start =
+            !bodies.is_empty() || bc.sides.iter().flatten().any(|s| *s == Side::Outflow);
         let mut sim = Self {
             u: std::array::from_fn(|_| z.clone()),
             u0: std::array::from_fn(|_| z.clone()),
-            r: std::array::from_fn(|_| z.clone()),
+            r: std::array::from_fn(|_| if keeps_start { z.clone() } else { Vec::new() }),
             p: z.clone(),
             source: z,
             dt: settings.dt_max,
@@ -285,9 +289,23 @@ impl<const D: usize> Simulation<D> {
         let s1 = self.project(dt);
         // Corrector: u = ½(u¹ + B(u⁰ + Δt R(u¹))), the average written as the rate is formed.
         let (g, bc) = (&self.grid, &self.bc);
-        let average = Output::Average { base: &self.u0, dt };
-        rhs(g, bc, nu, &self.u, average, &mut self.r);
-        self.blend_corrector(dt);
+        if self.r[0].is_empty() {
+            // No blend and no outflow: nothing reads u⁰ after the average, which replaces it.
+            rhs(
+                g,
+                bc,
+                nu,
+                &self.u,
+                Output::AverageInPlace { dt },
+                &mut self.u0,
+            );
+            std::mem::swap(&mut self.u, &mut self.u0);
+            self.finish_stage(dt);
+        } else {
+            let average = Output::Average { base: &self.u0, dt };
+            rhs(g, bc, nu, &self.u, average, &mut self.r);
+            self.blend_corrector(dt);
+        }
         let s2 = self.project(0.5 * dt);
         // The velocity each free body leaves the step with is the momentum under its mask after the
         // projection, which is what carries the pressure impulse of the step.
@@ -704,5 +722,50 @@ impl Prediction {
             Ok(k) => self.value[k],
             Err(_) => unreachable!("face {j} is not next to a blended face"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3D box with walls across one direction and a swirl in it: no body and no outflow, so
+    /// the corrector averages in place.
+    fn swirl_in_a_box() -> Simulation<3> {
+        let grid = Grid::new([12, 10, 8], 0.1, [0.0; 3]).unwrap();
+        let mut bc = Boundaries::<3>::periodic();
+        bc.sides[1] = [Side::NoSlip, Side::Slip];
+        let settings = FlowSettings::new(0.01, 1.0, grid.h);
+        let mut sim = Simulation::new(grid, bc, settings, Vec::new(), false).unwrap();
+        sim.set_velocity(|a, x| match a {
+            0 => (2.0 * x[1]).sin() * (3.0 * x[2]).cos(),
+            1 => 0.3 * (2.5 * x[0]).cos(),
+            _ => 0.2 * (1.5 * x[0] + x[1]).sin(),
+        });
+        sim.project_velocity();
+        sim
+    }
+
+    #[test]
+    fn the_corrector_in_place_gives_the_bits_of_the_corrector_through_its_own_array() {
+        let mut in_place = swirl_in_a_box();
+        assert!(
+            in_place.r[0].is_empty(),
+            "no body and no outflow: no spare array"
+        );
+        let mut through = swirl_in_a_box();
+        through.r = std::array::from_fn(|_| through.grid.zeros());
+        for _ in 0..4 {
+            in_place.step().unwrap();
+            through.step().unwrap();
+        }
+        for a in 0..3 {
+            let same = in_place.u[a]
+                .iter()
+                .zip(&through.u[a])
+                .all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(same, "component {a} differs");
+        }
+        assert_eq!(in_place.p, through.p);
     }
 }
