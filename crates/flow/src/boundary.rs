@@ -222,11 +222,18 @@ impl<const D: usize> Boundaries<D> {
         }
     }
 
-    /// Advances the normal velocity on outflow faces by the convective condition from the step's
-    /// starting field `u0`, then shifts it uniformly so the net flux through the box is zero.
-    pub fn outflow(&self, grid: &Grid<D>, u: &mut [Vec<f64>; D], u0: &[Vec<f64>; D], dt: f64) {
-        let uc = self.inflow_speed();
-        let mut outflow_area = 0.0;
+    /// The step's starting normal velocity on every outflow face and on the face one cell inside
+    /// it, in the order [`Boundaries::outflow`] visits them: what the convective condition needs
+    /// of u⁰, kept for a stage that overwrites u⁰.
+    pub fn outflow_start(&self, grid: &Grid<D>, u0: &[Vec<f64>; D]) -> Vec<[f64; 2]> {
+        let mut start = Vec::new();
+        self.for_outflow_faces(grid, |d, i, j| start.push([u0[d][i], u0[d][j]]));
+        start
+    }
+
+    /// `f(d, i, j)` for every outflow face `i` (normal direction `d`) and the face `j` one cell
+    /// inside it.
+    fn for_outflow_faces(&self, grid: &Grid<D>, mut f: impl FnMut(usize, usize, usize)) {
         for d in 0..D {
             for s in 0..2 {
                 if self.sides[d][s] != Side::Outflow {
@@ -235,14 +242,31 @@ impl<const D: usize> Boundaries<D> {
                 let n = grid.n[d];
                 let st = grid.stride[d];
                 let (b, inner): (usize, isize) = if s == 0 { (GHOST, 1) } else { (n + GHOST, -1) };
-                let conv = uc * dt / grid.h;
                 let (lo, hi) = boundary_plane(grid, d, b);
-                let (ud, u0d) = (&mut u[d], &u0[d]);
                 grid.for_range(lo, hi, |i, _| {
-                    let j = (i as isize + inner * st as isize) as usize;
-                    ud[i] = u0d[i] - conv * (u0d[i] - u0d[j]);
+                    f(d, i, (i as isize + inner * st as isize) as usize);
                 });
-                outflow_area += interior_face_count(grid, d) as f64;
+            }
+        }
+    }
+
+    /// Advances the normal velocity on outflow faces by the convective condition from the step's
+    /// starting values `start` (of [`Boundaries::outflow_start`]), then shifts it uniformly so the
+    /// net flux through the box is zero.
+    pub fn outflow(&self, grid: &Grid<D>, u: &mut [Vec<f64>; D], start: &[[f64; 2]], dt: f64) {
+        let conv = self.inflow_speed() * dt / grid.h;
+        let mut faces = start.iter();
+        self.for_outflow_faces(grid, |d, i, _| {
+            if let Some(&[at, inside]) = faces.next() {
+                u[d][i] = at - conv * (at - inside);
+            }
+        });
+        let mut outflow_area = 0.0;
+        for d in 0..D {
+            for s in 0..2 {
+                if self.sides[d][s] == Side::Outflow {
+                    outflow_area += interior_face_count(grid, d) as f64;
+                }
             }
         }
         if outflow_area == 0.0 {

@@ -341,17 +341,10 @@ pub enum Output<'a, const D: usize> {
         /// The step (time).
         dt: f64,
     },
-    /// `½(u_a + base_a + dt r_a)`, with `u` the field the rate is formed from: Heun's corrector
-    /// from `base`, in the same pass.
-    Average {
-        /// The field the step starts from.
-        base: &'a [Vec<f64>; D],
-        /// The step (time).
-        dt: f64,
-    },
-    /// [`Output::Average`] with `base` the output itself: `out` holds the field the step starts
-    /// from and is overwritten by the average. Each face of `out` is read only by its own update,
-    /// so working in place is safe, and it spares the corrector an array.
+    /// `½(u_a + out_a + dt r_a)`, with `u` the field the rate is formed from and `out` holding
+    /// the field the step starts from: Heun's corrector, written over its starting field in the
+    /// same pass. Each face of `out` is read only by its own update, so working in place is safe,
+    /// and the corrector needs no array of its own.
     AverageInPlace {
         /// The step (time).
         dt: f64,
@@ -575,13 +568,6 @@ impl<const D: usize> Block<'_, D> {
                         *o = b + dt * (v * inv_h);
                     }
                 }
-                Output::Average { base, dt } => {
-                    let base = &base[self.a][start..start + len];
-                    let now = &ua[start..start + len];
-                    for (((o, v), b), n) in out.iter_mut().zip(row.iter()).zip(base).zip(now) {
-                        *o = 0.5 * (n + (b + dt * (v * inv_h)));
-                    }
-                }
                 Output::AverageInPlace { dt } => {
                     let now = &ua[start..start + len];
                     for ((o, v), n) in out.iter_mut().zip(row.iter()).zip(now) {
@@ -688,7 +674,6 @@ mod tests {
         // (output, whether it averages, what `out` holds before).
         let cases = [
             (Output::Step { base: &base, dt }, false, None),
-            (Output::Average { base: &base, dt }, true, None),
             (Output::AverageInPlace { dt }, true, Some(&base)),
         ];
         for (output, average, start) in cases {

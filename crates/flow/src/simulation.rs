@@ -139,9 +139,6 @@ pub struct Simulation<const D: usize> {
     poisson: Poisson<D>,
     u: [Vec<f64>; D],
     u0: [Vec<f64>; D],
-    /// The corrector's average while the blend or the outflow still needs u⁰; empty where neither
-    /// exists, and the average is formed over u⁰ in place.
-    r: [Vec<f64>; D],
     p: Vec<f64>,
     source: Vec<f64>,
     time: f64,
@@ -193,12 +190,9 @@ impl<const D: usize> Simulation<D> {
         let periodic = std::array::from_fn(|d| bc.is_periodic(d));
         let poisson = Poisson::new(&grid, periodic);
         let z = grid.zeros();
-        let keeps_start =
-            !bodies.is_empty() || bc.sides.iter().flatten().any(|s| *s == Side::Outflow);
         let mut sim = Self {
             u: std::array::from_fn(|_| z.clone()),
             u0: std::array::from_fn(|_| z.clone()),
-            r: std::array::from_fn(|_| if keeps_start { z.clone() } else { Vec::new() }),
             p: z.clone(),
             source: z,
             dt: settings.dt_max,
@@ -281,31 +275,35 @@ impl<const D: usize> Simulation<D> {
         // The field the step starts from becomes u⁰ by a swap, not a copy: the predictor rewrites
         // every advanced face of u and the boundary conditions the rest.
         std::mem::swap(&mut self.u, &mut self.u0);
+        let start = self.bc.outflow_start(&self.grid, &self.u0);
         let (g, bc, nu) = (&self.grid, &self.bc, self.settings.nu);
         // Predictor: u = u⁰ + Δt R(u⁰), written as the rate is formed.
         let step = Output::Step { base: &self.u0, dt };
         rhs(g, bc, nu, &self.u0, step, &mut self.u);
-        self.blend_predictor(dt);
+        self.blend_predictor(dt, &start);
         let s1 = self.project(dt);
-        // Corrector: u = ½(u¹ + B(u⁰ + Δt R(u¹))), the average written as the rate is formed.
+        // Corrector: u = ½(u¹ + B(u⁰ + Δt R(u¹))), the average written over u⁰ as the rate is
+        // formed (nothing reads u⁰ after it: the blend's share and the outflow's starting values
+        // are taken first).
+        let blend = self.corrector_blend(dt);
         let (g, bc) = (&self.grid, &self.bc);
-        if self.r[0].is_empty() {
-            // No blend and no outflow: nothing reads u⁰ after the average, which replaces it.
-            rhs(
-                g,
-                bc,
-                nu,
-                &self.u,
-                Output::AverageInPlace { dt },
-                &mut self.u0,
-            );
-            std::mem::swap(&mut self.u, &mut self.u0);
-            self.finish_stage(dt);
-        } else {
-            let average = Output::Average { base: &self.u0, dt };
-            rhs(g, bc, nu, &self.u, average, &mut self.r);
-            self.blend_corrector(dt);
+        rhs(
+            g,
+            bc,
+            nu,
+            &self.u,
+            Output::AverageInPlace { dt },
+            &mut self.u0,
+        );
+        std::mem::swap(&mut self.u, &mut self.u0);
+        if let Some(im) = &self.immersed {
+            for (a, increments) in blend.iter().enumerate() {
+                for (face, inc) in im.faces[a].iter().zip(increments) {
+                    self.u[a][face.index] += inc;
+                }
+            }
         }
+        self.finish_stage(dt, &start);
         let s2 = self.project(0.5 * dt);
         // The velocity each free body leaves the step with is the momentum under its mask after the
         // projection, which is what carries the pressure impulse of the step.
@@ -321,8 +319,9 @@ impl<const D: usize> Simulation<D> {
         Ok(self.last)
     }
 
-    /// `u ← B(u)` for the predicted velocity in `u`, then boundaries.
-    fn blend_predictor(&mut self, dt: f64) {
+    /// `u ← B(u)` for the predicted velocity in `u`, then boundaries (`start`: the outflow's
+    /// starting values).
+    fn blend_predictor(&mut self, dt: f64, start: &[[f64; 2]]) {
         if let Some(im) = &self.immersed {
             let u = &self.u;
             let pred = self.predictions(im, |a, j| u[a][j]);
@@ -334,29 +333,30 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
-        self.finish_stage(dt);
+        self.finish_stage(dt, start);
     }
 
-    /// Adds the blend to the corrector's average in `r` and makes it the velocity, then boundaries.
-    ///
-    /// The blend needs the second predicted velocity `u⁰ + Δt R(u¹)`, which the average does not
-    /// keep: it is formed again, face by face, on the faces the blend reads (the same bits).
-    fn blend_corrector(&mut self, dt: f64) {
-        if let Some(im) = &self.immersed {
-            let (g, nu) = (&self.grid, self.settings.nu);
-            let (u, u0) = (&self.u, &self.u0);
-            let pred = self.predictions(im, |a, j| u0[a][j] + dt * rate_at(g, nu, u, a, j));
-            let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
-            for a in 0..D {
-                let ra = &mut self.r[a];
-                for face in &im.faces[a] {
+    /// What the blend adds to the corrector's average, face by face in the order of
+    /// `immersed.faces` (empty without bodies): `½(B(u*) − u*)` for the second predicted velocity
+    /// `u* = u⁰ + Δt R(u¹)`. The average does not keep u*, so it is formed again, face by face, on
+    /// the faces the blend reads (the same bits), before the average overwrites u⁰.
+    fn corrector_blend(&self, dt: f64) -> [Vec<f64>; D] {
+        let Some(im) = &self.immersed else {
+            return std::array::from_fn(|_| Vec::new());
+        };
+        let (g, nu) = (&self.grid, self.settings.nu);
+        let (u, u0) = (&self.u, &self.u0);
+        let pred = self.predictions(im, |a, j| u0[a][j] + dt * rate_at(g, nu, u, a, j));
+        let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
+        std::array::from_fn(|a| {
+            im.faces[a]
+                .iter()
+                .map(|face| {
                     let blended = blended_face(face, a, g, |j| pred[a].get(j), &rigid);
-                    ra[face.index] += 0.5 * (blended - pred[a].get(face.index));
-                }
-            }
-        }
-        std::mem::swap(&mut self.u, &mut self.r);
-        self.finish_stage(dt);
+                    0.5 * (blended - pred[a].get(face.index))
+                })
+                .collect()
+        })
     }
 
     /// A stage's predicted velocity at the faces the blend reads: `advanced(a, j)` on the faces the
@@ -381,12 +381,12 @@ impl<const D: usize> Simulation<D> {
         })
     }
 
-    /// Boundary conditions at the end of a stage, with the convective outflow from u⁰ (whose
-    /// faces the ghosts are then filled from again).
-    fn finish_stage(&mut self, dt: f64) {
+    /// Boundary conditions at the end of a stage, with the convective outflow from the step's
+    /// starting values `start` (whose faces the ghosts are then filled from again).
+    fn finish_stage(&mut self, dt: f64, start: &[[f64; 2]]) {
         self.fill_boundaries();
         if self.has_outflow() {
-            self.bc.outflow(&self.grid, &mut self.u, &self.u0, dt);
+            self.bc.outflow(&self.grid, &mut self.u, start, dt);
             self.fill_boundaries();
         }
     }
@@ -722,50 +722,5 @@ impl Prediction {
             Ok(k) => self.value[k],
             Err(_) => unreachable!("face {j} is not next to a blended face"),
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A 3D box with walls across one direction and a swirl in it: no body and no outflow, so
-    /// the corrector averages in place.
-    fn swirl_in_a_box() -> Simulation<3> {
-        let grid = Grid::new([12, 10, 8], 0.1, [0.0; 3]).unwrap();
-        let mut bc = Boundaries::<3>::periodic();
-        bc.sides[1] = [Side::NoSlip, Side::Slip];
-        let settings = FlowSettings::new(0.01, 1.0, grid.h);
-        let mut sim = Simulation::new(grid, bc, settings, Vec::new(), false).unwrap();
-        sim.set_velocity(|a, x| match a {
-            0 => (2.0 * x[1]).sin() * (3.0 * x[2]).cos(),
-            1 => 0.3 * (2.5 * x[0]).cos(),
-            _ => 0.2 * (1.5 * x[0] + x[1]).sin(),
-        });
-        sim.project_velocity();
-        sim
-    }
-
-    #[test]
-    fn the_corrector_in_place_gives_the_bits_of_the_corrector_through_its_own_array() {
-        let mut in_place = swirl_in_a_box();
-        assert!(
-            in_place.r[0].is_empty(),
-            "no body and no outflow: no spare array"
-        );
-        let mut through = swirl_in_a_box();
-        through.r = std::array::from_fn(|_| through.grid.zeros());
-        for _ in 0..4 {
-            in_place.step().unwrap();
-            through.step().unwrap();
-        }
-        for a in 0..3 {
-            let same = in_place.u[a]
-                .iter()
-                .zip(&through.u[a])
-                .all(|(x, y)| x.to_bits() == y.to_bits());
-            assert!(same, "component {a} differs");
-        }
-        assert_eq!(in_place.p, through.p);
     }
 }
