@@ -222,13 +222,12 @@ impl<const D: usize> Boundaries<D> {
         }
     }
 
-    /// The step's starting normal velocity on every outflow face and on the face one cell inside
-    /// it, in the order [`Boundaries::outflow`] visits them: what the convective condition needs
-    /// of u⁰, kept for a stage that overwrites u⁰.
-    pub fn outflow_start(&self, grid: &Grid<D>, u0: &[Vec<f64>; D]) -> Vec<[f64; 2]> {
-        let mut start = Vec::new();
-        self.for_outflow_faces(grid, |d, i, j| start.push([u0[d][i], u0[d][j]]));
-        start
+    /// What the convective outflow needs of the step's starting field `u0` (see
+    /// [`OutflowStart`]), kept for a stage that overwrites u⁰.
+    pub fn outflow_start(&self, grid: &Grid<D>, u0: &[Vec<f64>; D]) -> OutflowStart {
+        let mut faces = Vec::new();
+        self.for_outflow_faces(grid, |d, i, j| faces.push([u0[d][i], u0[d][j]]));
+        OutflowStart { faces }
     }
 
     /// `f(d, i, j)` for every outflow face `i` (normal direction `d`) and the face `j` one cell
@@ -251,11 +250,11 @@ impl<const D: usize> Boundaries<D> {
     }
 
     /// Advances the normal velocity on outflow faces by the convective condition from the step's
-    /// starting values `start` (of [`Boundaries::outflow_start`]), then shifts it uniformly so the
-    /// net flux through the box is zero.
-    pub fn outflow(&self, grid: &Grid<D>, u: &mut [Vec<f64>; D], start: &[[f64; 2]], dt: f64) {
+    /// starting values `start` (of [`Boundaries::outflow_start`] on the same grid), then shifts it
+    /// uniformly so the net flux through the box is zero.
+    pub fn outflow(&self, grid: &Grid<D>, u: &mut [Vec<f64>; D], start: &OutflowStart, dt: f64) {
         let conv = self.inflow_speed() * dt / grid.h;
-        let mut faces = start.iter();
+        let mut faces = start.faces.iter();
         self.for_outflow_faces(grid, |d, i, _| {
             if let Some(&[at, inside]) = faces.next() {
                 u[d][i] = at - conv * (at - inside);
@@ -287,6 +286,12 @@ impl<const D: usize> Boundaries<D> {
             }
         }
     }
+}
+
+/// The step's starting normal velocity on every outflow face and on the face one cell inside it
+/// (velocity), in the order the outflow visits them: all the convective condition reads of u⁰.
+pub struct OutflowStart {
+    faces: Vec<[f64; 2]>,
 }
 
 /// Direction names used in field paths of messages.

@@ -13,7 +13,7 @@
 
 use crate::bdim::{BodyFace, Immersed};
 use crate::body::Body;
-use crate::boundary::{Boundaries, Inflow, Side};
+use crate::boundary::{Boundaries, Inflow, OutflowStart, Side};
 use crate::error::FlowError;
 use crate::grid::Grid;
 use crate::kernels::{at, par_fill, par_max};
@@ -321,7 +321,7 @@ impl<const D: usize> Simulation<D> {
 
     /// `u ← B(u)` for the predicted velocity in `u`, then boundaries (`start`: the outflow's
     /// starting values).
-    fn blend_predictor(&mut self, dt: f64, start: &[[f64; 2]]) {
+    fn blend_predictor(&mut self, dt: f64, start: &OutflowStart) {
         if let Some(im) = &self.immersed {
             let u = &self.u;
             let pred = self.predictions(im, |a, j| u[a][j]);
@@ -383,7 +383,7 @@ impl<const D: usize> Simulation<D> {
 
     /// Boundary conditions at the end of a stage, with the convective outflow from the step's
     /// starting values `start` (whose faces the ghosts are then filled from again).
-    fn finish_stage(&mut self, dt: f64, start: &[[f64; 2]]) {
+    fn finish_stage(&mut self, dt: f64, start: &OutflowStart) {
         self.fill_boundaries();
         if self.has_outflow() {
             self.bc.outflow(&self.grid, &mut self.u, start, dt);
