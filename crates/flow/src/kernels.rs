@@ -394,6 +394,36 @@ impl<'a> SharedSlice<'a> {
     }
 }
 
+impl SharedSlice<'_> {
+    /// Planes `k .. k + count` (of `plane` values each) as one mutable slice, with planes `k − 1`
+    /// and `k + count` read-only.
+    ///
+    /// # Safety
+    /// While the returned slices live, no other thread may write planes `k − 1 ..= k + count` or
+    /// read planes `k .. k + count`. Panics unless `1 ≤ k` and plane `k + count` lies inside the
+    /// slice.
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn planes_with_neighbours(
+        &self,
+        k: usize,
+        count: usize,
+        plane: usize,
+    ) -> (&mut [f64], &[f64], &[f64]) {
+        assert!(
+            k >= 1 && (k + count + 1) * plane <= self.len,
+            "planes {k}+{count} out of range"
+        );
+        // SAFETY: in bounds (checked above); exclusivity is the caller's contract.
+        unsafe {
+            (
+                std::slice::from_raw_parts_mut(self.ptr.add(k * plane), count * plane),
+                std::slice::from_raw_parts(self.ptr.add((k - 1) * plane), plane),
+                std::slice::from_raw_parts(self.ptr.add((k + count) * plane), plane),
+            )
+        }
+    }
+}
+
 /// Fewest planes per chunk of a [`colour_wave`] of `stages` stages: each chunk leaves `stages − 1`
 /// planes at each of its ends for the second phase, and the regions of two cuts (with the planes
 /// their calls read, up to two away) must not meet.
@@ -433,6 +463,25 @@ pub fn colour_wave<const D: usize>(
     periodic: bool,
     f: impl Fn(usize, usize) + Sync,
 ) {
+    colour_wave_steps(lo, hi, parities, periodic, |calls| {
+        for &(s, k) in calls {
+            f(s, k);
+        }
+    });
+}
+
+/// [`colour_wave`] handing its calls over a step at a time: `f(calls)` must run the calls
+/// `(s, k)` of `calls` (stages ascending, each at the plane below the one before) in their order,
+/// or in any order that keeps each stage's cells behind the same cells of the stage before. A step
+/// of the first phase holds every call at one wave front, a call of the second phase is a step of
+/// its own.
+pub fn colour_wave_steps<const D: usize>(
+    lo: [usize; D],
+    hi: [usize; D],
+    parities: &[Option<usize>],
+    periodic: bool,
+    f: impl Fn(&[(usize, usize)]) + Sync,
+) {
     let outer = D - 1;
     let (first, end) = (lo[outer], hi[outer]);
     let n = end - first;
@@ -444,9 +493,10 @@ pub fn colour_wave<const D: usize>(
     };
     let chunks = threads.min(n / wave_chunk(stages)).max(1);
     let cut = |i: usize| first + i * n / chunks;
+    let active = |s: usize, k: usize| parities[s].is_none_or(|c| k % 2 == c);
     let run = |s: usize, k: usize| {
-        if parities[s].is_none_or(|c| k % 2 == c) {
-            f(s, k);
+        if active(s, k) {
+            f(&[(s, k)]);
         }
     };
     // Phase 1: chunk i covers [a + s·l, b − s·r) at stage s, where l (r) is 1 at a cut.
@@ -454,12 +504,17 @@ pub fn colour_wave<const D: usize>(
         let (a, b) = (cut(i), cut(i + 1));
         let l = usize::from(i > 0 || periodic);
         let r = usize::from(i + 1 < chunks || periodic);
+        let mut calls = Vec::with_capacity(stages);
         for t in a..b + stages {
+            calls.clear();
             for s in 0..stages.min(t + 1) {
                 let k = t - s;
-                if k >= a + s * l && k + s * r < b {
-                    run(s, k);
+                if k >= a + s * l && k + s * r < b && active(s, k) {
+                    calls.push((s, k));
                 }
+            }
+            if !calls.is_empty() {
+                f(&calls);
             }
         }
     };

@@ -11,8 +11,8 @@
 
 use crate::grid::{GHOST, Grid};
 use crate::kernels::{
-    LANES, SharedSlice, Window, at, colour_wave, fold_lanes, par_fill, par_plane_blocks,
-    par_rows_fold, par_rows_max, par_sum, wave_fits,
+    LANES, SharedSlice, Window, at, colour_wave, colour_wave_steps, fold_lanes, par_fill,
+    par_plane_blocks, par_rows_fold, par_rows_max, par_sum, wave_fits,
 };
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -776,7 +776,7 @@ impl<const D: usize> Level<D> {
                 .collect();
             let parities: Vec<Option<usize>> = stages.iter().map(|s| s.parity()).collect();
             let (level, coarse) = (&*self, &*coarse);
-            colour_wave(lo, hi, &parities, periodic, |s, k| {
+            let single = |s: usize, k: usize| {
                 // SAFETY: `colour_wave` runs (s, k) after every earlier stage is done with planes
                 // k − 1 ..= k + 1, and calls that run at once lie 1 + s + s′ planes apart or more. A
                 // call writes plane k (and its periodic image beside plane hi or lo − 1, which only
@@ -813,6 +813,30 @@ impl<const D: usize> Level<D> {
                             largest.fetch_max(m.to_bits(), Ordering::Relaxed);
                         }
                     }
+                }
+            };
+            colour_wave_steps(lo, hi, &parities, periodic, |calls| {
+                let mut i = 0;
+                while i < calls.len() {
+                    // In 2D, ROWS smoothing stages side by side at one wave front are ROWS
+                    // consecutive rows, each behind the one above it: swept together if they can be.
+                    let group = calls.get(i..i + ROWS).filter(|group| {
+                        D == 2
+                            && group
+                                .iter()
+                                .all(|&(s, _)| matches!(stages[s], Stage::Smooth(_)))
+                    });
+                    // SAFETY: the calls of the group are the calls of `single` at one wave front:
+                    // they write their rows, read the rows beside them, and run in an order that
+                    // keeps each stage's cells behind the stage before (see `smooth_rows_stacked`).
+                    if let Some(group) = group
+                        && unsafe { level.smooth_rows_stacked(&shared, &shared_b, group, &pending) }
+                    {
+                        i += ROWS;
+                        continue;
+                    }
+                    single(calls[i].0, calls[i].1);
+                    i += 1;
                 }
             });
         }
@@ -880,6 +904,98 @@ impl<const D: usize> Level<D> {
                 unsafe { x.plane(image, plane) }.copy_from_slice(xk);
             }
         }
+    }
+
+    /// Smooths a 2D wave front of [`ROWS`] smoothing calls `calls` (stage s at row k, each at the
+    /// row below the one before) together: each row's pending mean, then the coefficient runs at
+    /// the rows' starts from the top row down, the uniform middles side by side
+    /// ([`smooth_stacked_middles`]), the runs at the ends from the top down, and the rows'
+    /// periodic images. Every cell comes after its neighbours' updates of earlier stages and
+    /// before those of later ones, so the bits are those of the calls in turn. Returns `false`,
+    /// touching nothing, where the rows are not consecutive or their runs differ in shape or
+    /// leave too short a middle.
+    ///
+    /// # Safety
+    /// While it runs, no other thread may write the rows `k − 1 ..= k + 1` of any call, read
+    /// their rows `k` of `x`, or touch those rows of `b`.
+    unsafe fn smooth_rows_stacked(
+        &self,
+        x: &SharedSlice<'_>,
+        b: &SharedSlice<'_>,
+        calls: &[(usize, usize)],
+        pending: &[Option<f64>],
+    ) -> bool {
+        let g = &self.grid;
+        let top = calls[0].1;
+        if D != 2 || calls.len() != ROWS || calls.iter().enumerate().any(|(i, c)| c.1 + i != top) {
+            return false;
+        }
+        let bottom = top + 1 - ROWS;
+        let (lo, hi) = g.interior();
+        let len = hi[0] - lo[0];
+        let plane = g.stride[D - 1];
+        let ends_of = |k: usize| {
+            let mut p = lo;
+            p[D - 1] = k;
+            row_ends(self.runs.of_row(g, g.flat(p)), len)
+        };
+        let Some((p, s)) = ends_of(top) else {
+            return false;
+        };
+        if (bottom..top).any(|k| ends_of(k) != Some((p, s))) {
+            return false;
+        }
+        for &(stage, k) in calls {
+            if let Some(mean) = pending[stage] {
+                // SAFETY: the caller's contract (row k of `b` is this call's).
+                self.centre_plane(unsafe { b.plane(k, plane) }, k, mean);
+            }
+        }
+        let (c, inv_c) = (self.unit, self.inv_diag_uniform());
+        let (coef, inv) = (&self.coef, &self.inv_diag[..]);
+        {
+            // SAFETY: the caller's contract.
+            let (rows, below, above) = unsafe { x.planes_with_neighbours(bottom, ROWS, plane) };
+            // SAFETY: the caller's contract.
+            let bw = unsafe { b.window(bottom, ROWS, plane) };
+            let brows = bw.slice(bottom * plane, ROWS * plane);
+            // The coefficient runs of one end of every row, from the top row down.
+            let ends = |rows: &mut [f64], first: usize, count: usize| {
+                for j in (0..ROWS).rev() {
+                    let (lower, rest) = rows.split_at_mut(j * plane);
+                    let (xk, upper) = rest.split_at_mut(plane);
+                    let mut sweep = SweepPlane {
+                        g,
+                        xk,
+                        below: if j > 0 {
+                            &lower[(j - 1) * plane..]
+                        } else {
+                            below
+                        },
+                        above: if j + 1 < ROWS { &upper[..plane] } else { above },
+                        b: &brows[j * plane..(j + 1) * plane],
+                        base: (bottom + j) * plane,
+                    };
+                    sweep.smooth_run(first, count, false, (c, inv_c), coef, inv);
+                }
+            };
+            let first = lo[0];
+            ends(rows, first, p);
+            let middle = len - p - s;
+            let m0 = first + p;
+            if c == 1.0 {
+                smooth_stacked_middles(rows, below, above, brows, plane, m0, middle, |v| v, inv_c);
+            } else {
+                let scale = |v| c * v;
+                smooth_stacked_middles(rows, below, above, brows, plane, m0, middle, scale, inv_c);
+            }
+            ends(rows, m0 + middle, s);
+        }
+        for &(_, k) in calls {
+            // SAFETY: the caller's contract.
+            unsafe { self.refresh_images(x, k) };
+        }
+        true
     }
 
     /// The largest `|b − A x|` over the active cells of plane `k` (outermost direction), from
@@ -951,14 +1067,7 @@ impl<const D: usize> Level<D> {
         };
         g.for_rows(plo, phi, |start, len| {
             let row = runs.of_row(g, start);
-            let ends = match *row {
-                [m] if m.uniform => Some((0, 0)),
-                [e, m] if m.uniform => Some((e.last, 0)),
-                [m, e] if m.uniform => Some((0, len - e.first)),
-                [e, m, f] if m.uniform => Some((e.last, len - f.first)),
-                _ => None,
-            };
-            let fits = ends.filter(|(p, s)| D >= 3 && len >= p + s + ROWS);
+            let fits = row_ends(row, len).filter(|_| D >= 3);
             if group.count > 0 && (fits != Some(group.ends) || group.count == ROWS) {
                 sweep_group(&mut sweep, &group);
                 group.count = 0;
@@ -1279,6 +1388,80 @@ impl RowRuns {
 /// Rows a Gauss–Seidel plane sweep interleaves ([`SweepPlane::smooth_rows_uniform`]).
 const ROWS: usize = 4;
 
+/// The lengths `(p, s)` of the coefficient runs before and after the uniform middle of a row of
+/// `len` cells with runs `row`, if it has that shape and its middle holds at least [`ROWS`]
+/// cells: the rows that can be swept side by side.
+fn row_ends(row: &[Run], len: usize) -> Option<(usize, usize)> {
+    let ends = match *row {
+        [m] if m.uniform => Some((0, 0)),
+        [e, m] if m.uniform => Some((e.last, 0)),
+        [m, e] if m.uniform => Some((0, len - e.first)),
+        [e, m, f] if m.uniform => Some((e.last, len - f.first)),
+        _ => None,
+    };
+    ends.filter(|(p, s)| len >= p + s + ROWS)
+}
+
+/// Gauss–Seidel on the middles (`len ≥ ROWS` cells from local offset `l0`, uniform coefficient
+/// as `scale`, `inv = 1/Σ c`) of `ROWS` consecutive rows of a 2D level held in `rows` (ascending,
+/// `plane` values each), the top row's stage first: row `ROWS − 1 − i` is the `i`-th stage of a
+/// wave front, so it reads the new values of the row above (one stage earlier) and the old ones
+/// of the row below (one stage later). `below` and `above` are the rows beside the stack, `b` its
+/// right-hand side rows. Each row runs one cell behind the row above it, so every cell still
+/// comes after its neighbour above and before its neighbour below, as when the stages run in
+/// turn: the same bits, with the rows' serial chains side by side. The arithmetic is
+/// [`SweepPlane::smooth_rows_uniform`]'s in 2D.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn smooth_stacked_middles(
+    rows: &mut [f64],
+    below: &[f64],
+    above: &[f64],
+    b: &[f64],
+    plane: usize,
+    l0: usize,
+    len: usize,
+    scale: impl Fn(f64) -> f64,
+    inv: f64,
+) {
+    let mut left: [f64; ROWS] = std::array::from_fn(|i| rows[(ROWS - 1 - i) * plane + l0 - 1]);
+    let mut cell = |i: usize, l: usize| {
+        let j = ROWS - 1 - i;
+        let row = j * plane;
+        let up = if j + 1 < ROWS {
+            at(rows, row + plane + l)
+        } else {
+            at(above, l)
+        };
+        let down = if j > 0 {
+            at(rows, row - plane + l)
+        } else {
+            at(below, l)
+        };
+        let mut s = scale(at(rows, row + l + 1)) - at(b, row + l);
+        s += scale(up) + scale(down);
+        let v = (s + scale(left[i])) * inv;
+        rows[row + l] = v;
+        left[i] = v;
+    };
+    // Step t updates cell t − i of the i-th row from the top.
+    for t in 0..ROWS - 1 {
+        for i in 0..=t {
+            cell(i, l0 + t - i);
+        }
+    }
+    for t in ROWS - 1..len {
+        for i in 0..ROWS {
+            cell(i, l0 + t - i);
+        }
+    }
+    for t in len..len + ROWS - 1 {
+        for i in t + 1 - len..ROWS {
+            cell(i, l0 + t - i);
+        }
+    }
+}
+
 /// Consecutive rows (direction 1) of one plane waiting to be swept together: `count` rows from
 /// local offset `first`, each a uniform run between coefficient runs of `ends = (p, s)` cells.
 struct RowGroup {
@@ -1467,11 +1650,11 @@ mod tests {
 
     /// The hierarchy for `g` with the listed faces (per direction: cell index, coefficient) set to
     /// fractional coefficients, as a small body would leave them.
-    fn with_body_faces(
-        g: &Grid<3>,
-        periodic: [bool; 3],
-        faces: [Vec<([usize; 3], f64)>; 3],
-    ) -> Poisson<3> {
+    fn with_body_faces<const D: usize>(
+        g: &Grid<D>,
+        periodic: [bool; D],
+        faces: [Vec<([usize; D], f64)>; D],
+    ) -> Poisson<D> {
         let mut poisson = Poisson::new(g, periodic);
         poisson.set_coefficients(|d| {
             let listed: Vec<(usize, f64)> = faces[d].iter().map(|&(j, c)| (g.cell(j), c)).collect();
@@ -1670,21 +1853,34 @@ mod tests {
         // prolongation, smoothing and residual measure up), with periodic outer planes (even
         // count) and closed ones (odd count: a coarse plane with one child), a small body's faces,
         // a pending mean, and 1, 2 and 3 threads: the same bits as the stages one after another.
+        // In 2D the wave's smoothing rows are swept four at a time where the rows allow it.
         let faces = [
             vec![([5, 3, 2], 0.5), ([6, 3, 39], 0.25)],
             vec![([2, 4, 20], 0.75)],
             vec![([7, 7, 0], 0.4), ([9, 2, 21], 0.0)],
         ];
+        waves_match_stages_in_turn([26, 24, 40], [true; 3], faces.clone());
+        waves_match_stages_in_turn([26, 24, 41], [false, true, false], faces);
+        let faces = [
+            vec![([5, 30], 0.5), ([6, 7], 0.25)],
+            vec![([2, 20], 0.75), ([9, 21], 0.0)],
+        ];
+        waves_match_stages_in_turn([27, 64], [true; 2], faces.clone());
+        waves_match_stages_in_turn([26, 61], [false, false], faces);
+    }
+
+    fn waves_match_stages_in_turn<const D: usize>(
+        n: [usize; D],
+        periodic: [bool; D],
+        faces: [Vec<([usize; D], f64)>; D],
+    ) {
         let down = [Stage::Smooth(0), Stage::Smooth(1)].repeat(2);
         let down = [&down[..], &[Stage::Wait, Stage::Restrict]].concat();
         let up = [Stage::Smooth(1), Stage::Smooth(0)].repeat(2);
         let up = [&[Stage::Prolong], &up[..], &[Stage::Measure]].concat();
-        for (n, periodic) in [
-            ([26, 24, 40], [true; 3]),
-            ([26, 24, 41], [false, true, false]),
-        ] {
-            let g = Grid::new(n, 1.0, [0.0; 3]).unwrap();
-            let mut levels = with_body_faces(&g, periodic, faces.clone()).levels;
+        {
+            let g = Grid::new(n, 1.0, [0.0; D]).unwrap();
+            let mut levels = with_body_faces(&g, periodic, faces).levels;
             let (fine, coarse) = levels.split_at_mut(1);
             let (fine, coarse) = (&mut fine[0], &mut coarse[0]);
             fine.x = (0..g.len())
@@ -1697,8 +1893,8 @@ mod tests {
             let correction: Vec<f64> = (0..coarse.grid.len())
                 .map(|i| ((i * 31) % 23) as f64 / 11.0 - 1.0)
                 .collect();
-            let run = |fine: &mut Level<3>, coarse: &mut Level<3>, wave: bool| {
-                let pass = |fine: &mut Level<3>, coarse: &mut Level<3>, stages: &[Stage]| {
+            let run = |fine: &mut Level<D>, coarse: &mut Level<D>, wave: bool| {
+                let pass = |fine: &mut Level<D>, coarse: &mut Level<D>, stages: &[Stage]| {
                     if wave {
                         fine.smooth_wave(stages, coarse)
                     } else {
