@@ -366,35 +366,6 @@ impl<'a> SharedSlice<'a> {
         }
     }
 
-    /// Plane `k` (of `plane` values) as a mutable slice, with planes `k − 1` and `k + 1` read-only.
-    ///
-    /// # Safety
-    /// While the returned slices live, no other thread may write planes `k − 1`, `k`, `k + 1` or
-    /// read plane `k`. Panics unless `1 ≤ k` and plane `k + 1` lies inside the slice.
-    // The mutable plane is handed out from a shared handle on purpose: tasks share the handle and
-    // the caller guarantees the planes they touch are disjoint.
-    #[allow(clippy::mut_from_ref)]
-    pub unsafe fn plane_with_neighbours(
-        &self,
-        k: usize,
-        plane: usize,
-    ) -> (&mut [f64], &[f64], &[f64]) {
-        assert!(
-            k >= 1 && (k + 2) * plane <= self.len,
-            "plane {k} out of range"
-        );
-        // SAFETY: in bounds (checked above); exclusivity is the caller's contract.
-        unsafe {
-            (
-                std::slice::from_raw_parts_mut(self.ptr.add(k * plane), plane),
-                std::slice::from_raw_parts(self.ptr.add((k - 1) * plane), plane),
-                std::slice::from_raw_parts(self.ptr.add((k + 1) * plane), plane),
-            )
-        }
-    }
-}
-
-impl SharedSlice<'_> {
     /// Planes `k .. k + count` (of `plane` values each) as one mutable slice, with planes `k − 1`
     /// and `k + count` read-only.
     ///
@@ -402,6 +373,8 @@ impl SharedSlice<'_> {
     /// While the returned slices live, no other thread may write planes `k − 1 ..= k + count` or
     /// read planes `k .. k + count`. Panics unless `1 ≤ k` and plane `k + count` lies inside the
     /// slice.
+    // The mutable planes are handed out from a shared handle on purpose: tasks share the handle
+    // and the caller guarantees the planes they touch are disjoint.
     #[allow(clippy::mut_from_ref)]
     pub unsafe fn planes_with_neighbours(
         &self,

@@ -821,10 +821,9 @@ impl<const D: usize> Level<D> {
                     // In 2D, ROWS smoothing stages side by side at one wave front are ROWS
                     // consecutive rows, each behind the one above it: swept together if they can be.
                     let group = calls.get(i..i + ROWS).filter(|group| {
-                        D == 2
-                            && group
-                                .iter()
-                                .all(|&(s, _)| matches!(stages[s], Stage::Smooth(_)))
+                        group
+                            .iter()
+                            .all(|&(s, _)| matches!(stages[s], Stage::Smooth(_)))
                     });
                     // SAFETY: the calls of the group are the calls of `single` at one wave front:
                     // they write their rows, read the rows beside them, and run in an order that
@@ -1036,7 +1035,7 @@ impl<const D: usize> Level<D> {
         let runs = &self.runs;
         let (c, inv_c) = (self.unit, self.inv_diag_uniform());
         // SAFETY: the caller's contract.
-        let (xk, below, above) = unsafe { x.plane_with_neighbours(k, plane) };
+        let (xk, below, above) = unsafe { x.planes_with_neighbours(k, 1, plane) };
         let bk = unsafe { b.plane(k, plane) };
         if let Some(mean) = pending {
             self.centre_plane(bk, k, mean);
@@ -1444,20 +1443,27 @@ fn smooth_stacked_middles(
         rows[row + l] = v;
         left[i] = v;
     };
-    // Step t updates cell t − i of the i-th row from the top.
-    for t in 0..ROWS - 1 {
-        for i in 0..=t {
-            cell(i, l0 + t - i);
+    staggered::<ROWS>(len, |i, m| cell(i, l0 + m));
+}
+
+/// The order of `R` rows of `len ≥ R` cells swept side by side, each one cell behind the row
+/// before it: `cell(r, m)` for cell `m` of row `r`, step `t` visiting cell `t − r` of every row
+/// that has one.
+#[inline(always)]
+fn staggered<const R: usize>(len: usize, mut cell: impl FnMut(usize, usize)) {
+    for t in 0..R - 1 {
+        for r in 0..=t {
+            cell(r, t - r);
         }
     }
-    for t in ROWS - 1..len {
-        for i in 0..ROWS {
-            cell(i, l0 + t - i);
+    for t in R - 1..len {
+        for r in 0..R {
+            cell(r, t - r);
         }
     }
-    for t in len..len + ROWS - 1 {
-        for i in t + 1 - len..ROWS {
-            cell(i, l0 + t - i);
+    for t in len..len + R - 1 {
+        for r in t + 1 - len..R {
+            cell(r, t - r);
         }
     }
 }
@@ -1625,22 +1631,7 @@ impl<const D: usize> SweepPlane<'_, D> {
             xk[l] = v;
             left[r] = v;
         };
-        // Step t updates cell t − r of row r.
-        for t in 0..R - 1 {
-            for r in 0..=t {
-                cell(r, l0 + r * st + t - r);
-            }
-        }
-        for t in R - 1..len {
-            for r in 0..R {
-                cell(r, l0 + r * st + t - r);
-            }
-        }
-        for t in len..len + R - 1 {
-            for r in t + 1 - len..R {
-                cell(r, l0 + r * st + t - r);
-            }
-        }
+        staggered::<R>(len, |r, m| cell(r, l0 + r * st + m));
     }
 }
 
@@ -1878,62 +1869,60 @@ mod tests {
         let down = [&down[..], &[Stage::Wait, Stage::Restrict]].concat();
         let up = [Stage::Smooth(1), Stage::Smooth(0)].repeat(2);
         let up = [&[Stage::Prolong], &up[..], &[Stage::Measure]].concat();
-        {
-            let g = Grid::new(n, 1.0, [0.0; D]).unwrap();
-            let mut levels = with_body_faces(&g, periodic, faces).levels;
-            let (fine, coarse) = levels.split_at_mut(1);
-            let (fine, coarse) = (&mut fine[0], &mut coarse[0]);
-            fine.x = (0..g.len())
-                .map(|i| ((i * 7919) % 97) as f64 / 48.0 - 1.0)
-                .collect();
-            fine.b = (0..g.len())
-                .map(|i| ((i * 104_729) % 89) as f64 / 44.0 - 1.0)
-                .collect();
-            fine.pending_mean = [Some(0.0625); 2];
-            let correction: Vec<f64> = (0..coarse.grid.len())
-                .map(|i| ((i * 31) % 23) as f64 / 11.0 - 1.0)
-                .collect();
-            let run = |fine: &mut Level<D>, coarse: &mut Level<D>, wave: bool| {
-                let pass = |fine: &mut Level<D>, coarse: &mut Level<D>, stages: &[Stage]| {
-                    if wave {
-                        fine.smooth_wave(stages, coarse)
-                    } else {
-                        fine.stages_in_turn(stages, coarse)
-                    }
-                };
-                pass(fine, coarse, &down);
-                let restricted = coarse.b.clone();
-                coarse.x.clone_from(&correction);
-                let largest = pass(fine, coarse, &up);
-                fine.wrap_x();
-                (restricted, largest)
+        let g = Grid::new(n, 1.0, [0.0; D]).unwrap();
+        let mut levels = with_body_faces(&g, periodic, faces).levels;
+        let (fine, coarse) = levels.split_at_mut(1);
+        let (fine, coarse) = (&mut fine[0], &mut coarse[0]);
+        fine.x = (0..g.len())
+            .map(|i| ((i * 7919) % 97) as f64 / 48.0 - 1.0)
+            .collect();
+        fine.b = (0..g.len())
+            .map(|i| ((i * 104_729) % 89) as f64 / 44.0 - 1.0)
+            .collect();
+        fine.pending_mean = [Some(0.0625); 2];
+        let correction: Vec<f64> = (0..coarse.grid.len())
+            .map(|i| ((i * 31) % 23) as f64 / 11.0 - 1.0)
+            .collect();
+        let run = |fine: &mut Level<D>, coarse: &mut Level<D>, wave: bool| {
+            let pass = |fine: &mut Level<D>, coarse: &mut Level<D>, stages: &[Stage]| {
+                if wave {
+                    fine.smooth_wave(stages, coarse)
+                } else {
+                    fine.stages_in_turn(stages, coarse)
+                }
             };
-            let (mut ref_fine, mut ref_coarse) = (fine.clone(), coarse.clone());
-            let (ref_restricted, ref_largest) = run(&mut ref_fine, &mut ref_coarse, false);
-            assert!(ref_largest > 0.0);
-            for threads in 1..=3 {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
-                    .build()
-                    .unwrap();
-                let (mut f, mut c) = (fine.clone(), coarse.clone());
-                let (restricted, largest) = pool.install(|| run(&mut f, &mut c, true));
-                let same =
-                    |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-                let case = format!("periodic {periodic:?}, {threads} threads");
-                assert_eq!(f.pending_mean, [None; 2], "{case}");
-                assert!(same(&f.b, &ref_fine.b), "right-hand sides differ: {case}");
-                assert!(
-                    same(&restricted, &ref_restricted),
-                    "restrictions differ: {case}"
-                );
-                assert!(same(&f.x, &ref_fine.x), "smoothed values differ: {case}");
-                assert_eq!(
-                    largest.to_bits(),
-                    ref_largest.to_bits(),
-                    "residuals differ: {case}"
-                );
-            }
+            pass(fine, coarse, &down);
+            let restricted = coarse.b.clone();
+            coarse.x.clone_from(&correction);
+            let largest = pass(fine, coarse, &up);
+            fine.wrap_x();
+            (restricted, largest)
+        };
+        let (mut ref_fine, mut ref_coarse) = (fine.clone(), coarse.clone());
+        let (ref_restricted, ref_largest) = run(&mut ref_fine, &mut ref_coarse, false);
+        assert!(ref_largest > 0.0);
+        for threads in 1..=3 {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (mut f, mut c) = (fine.clone(), coarse.clone());
+            let (restricted, largest) = pool.install(|| run(&mut f, &mut c, true));
+            let same =
+                |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+            let case = format!("periodic {periodic:?}, {threads} threads");
+            assert_eq!(f.pending_mean, [None; 2], "{case}");
+            assert!(same(&f.b, &ref_fine.b), "right-hand sides differ: {case}");
+            assert!(
+                same(&restricted, &ref_restricted),
+                "restrictions differ: {case}"
+            );
+            assert!(same(&f.x, &ref_fine.x), "smoothed values differ: {case}");
+            assert_eq!(
+                largest.to_bits(),
+                ref_largest.to_bits(),
+                "residuals differ: {case}"
+            );
         }
     }
 
