@@ -294,37 +294,26 @@ pub fn setup_note(
     lines.join("\n")
 }
 
-/// `gait optimize`: computes everything, then writes the staged outputs, then prints.
-pub fn optimize(args: OptimizeArgs) -> Result<Said> {
-    let mut said = Said::default();
-    check_speeds(&args.speeds)?;
-    let db = load(&args.database)?;
-    let fish = db.fish();
-    let (length, dimension) = (fish.length_m, fish.dimension);
-    let (settings, model) = crate::options::settings(&db, &args.metabolic, &args.limits)?;
-    let space =
-        SearchSpace::new(&db, &settings.limits).map_err(|e| gait_error(e, length, dimension))?;
-    let method = args.method.method();
-    let targets: Vec<f64> = args.speeds.iter().map(|s| s * length).collect();
-    let results = gait::optimize_with(&db, &targets, method, &settings)
-        .map_err(|e| gait_error(e, length, dimension))?;
-    let report = optimize_report(&db, &results, model.is_some());
-    let note = setup_note(&space, &settings, model.as_ref(), &db);
-    if let Some(out) = &args.out {
-        let files = OptimizeFiles::render(&db, &report, &results, method, &note)?;
-        let written = files.write(out)?;
-        said.note(format!("wrote {written} files to {}", out.display()));
-    }
-    if let Some(file) = &args.profile {
-        let (csv, json) = crate::profile::write(&db, &results, args.bouts, file)?;
-        said.note(format!(
-            "wrote the profile to {} and {}",
-            csv.display(),
-            json.display()
-        ));
-    }
-    said.note(&note);
-    if args.json {
+/// The optimal gaits of a database at a set of speeds, with what the search was.
+pub struct Optimized {
+    /// The results, speeds in L/s, as `gait optimize` prints them.
+    pub report: OptimizeReport,
+    /// The optimiser's results (SI).
+    pub results: Vec<SpeedOptimum>,
+    /// The (f, A) box searched.
+    pub space: SearchSpace,
+    /// The cost and the limits.
+    pub settings: Settings,
+    /// The metabolic cost model, when one was asked for.
+    pub model: Option<ModelReport>,
+    /// The lines on the box, the cost and the limits.
+    pub note: String,
+}
+
+impl Optimized {
+    /// The object `gait optimize --json` prints: the report with the search box, the cost model and
+    /// the limits.
+    pub fn json(&self, db: &Database) -> Result<String> {
         #[derive(Serialize)]
         struct Output<'a> {
             #[serde(flatten)]
@@ -333,14 +322,71 @@ pub fn optimize(args: OptimizeArgs) -> Result<Said> {
             cost: Option<&'a ModelReport>,
             limits: serde_json::Map<String, serde_json::Value>,
         }
-        said.out(json(&Output {
-            report: &report,
-            search: search_note(&space),
-            cost: model.as_ref(),
-            limits: limits_report(&settings.limits, length, dimension),
-        })?);
+        let fish = db.fish();
+        json(&Output {
+            report: &self.report,
+            search: search_note(&self.space),
+            cost: self.model.as_ref(),
+            limits: limits_report(&self.settings.limits, fish.length_m, fish.dimension),
+        })
+    }
+}
+
+/// The optimal burst-and-coast and continuous gaits and the worst burst-and-coast gait of `db` at
+/// each of `speeds` (L/s), by `method`, under the cost and limits the options give.
+pub fn optimize_database(
+    db: &Database,
+    speeds: &[f64],
+    method: Method,
+    metabolic: &MetabolicArgs,
+    limits: &LimitArgs,
+) -> Result<Optimized> {
+    check_speeds(speeds)?;
+    let fish = db.fish();
+    let (length, dimension) = (fish.length_m, fish.dimension);
+    let (settings, model) = crate::options::settings(db, metabolic, limits)?;
+    let space =
+        SearchSpace::new(db, &settings.limits).map_err(|e| gait_error(e, length, dimension))?;
+    let targets: Vec<f64> = speeds.iter().map(|s| s * length).collect();
+    let results = gait::optimize_with(db, &targets, method, &settings)
+        .map_err(|e| gait_error(e, length, dimension))?;
+    let report = optimize_report(db, &results, model.is_some());
+    let note = setup_note(&space, &settings, model.as_ref(), db);
+    Ok(Optimized {
+        report,
+        results,
+        space,
+        settings,
+        model,
+        note,
+    })
+}
+
+/// `gait optimize`: computes everything, then writes the staged outputs, then says what it found.
+pub fn optimize(args: OptimizeArgs) -> Result<Said> {
+    let mut said = Said::default();
+    check_speeds(&args.speeds)?;
+    let db = load(&args.database)?;
+    let method = args.method.method();
+    let found = optimize_database(&db, &args.speeds, method, &args.metabolic, &args.limits)?;
+    if let Some(out) = &args.out {
+        let files = OptimizeFiles::render(&db, &found.report, &found.results, method, &found.note)?;
+        let written = files.write(out)?;
+        said.note(format!("wrote {written} files to {}", out.display()));
+    }
+    if let Some(file) = &args.profile {
+        let (csv, json) = crate::profile::write(&db, &found.results, args.bouts, file)?;
+        said.note(format!(
+            "wrote the profile to {} and {}",
+            csv.display(),
+            json.display()
+        ));
+    }
+    said.note(&found.note);
+    if args.json {
+        said.out(found.json(&db)?);
     } else {
-        print_table(&report, &mut said);
+        print_table(&found.report, &mut said);
     }
     Ok(said)
 }
@@ -354,14 +400,36 @@ fn nearest(results: &[SpeedOptimum], speed: f64) -> Option<&SpeedOptimum> {
     })
 }
 
-/// `gait assemble`: one gait, its summary, time series and figures.
-pub fn assemble(args: AssembleArgs) -> Result<Said> {
-    let mut said = Said::default();
+/// One assembled burst-and-coast gait, as `gait assemble` reports it (speeds in L/s).
+#[derive(Serialize)]
+pub struct AssembleReport {
+    /// The database's name.
+    pub database: String,
+    /// The gait.
+    #[serde(flatten)]
+    pub gait: GaitReport,
+    /// Mean speed over a cycle, L/s.
+    pub mean_speed: f64,
+    /// Distance per cycle, L.
+    pub distance_per_cycle: f64,
+    /// Mechanical energy per cycle, J (2D: J/m).
+    pub energy_per_cycle: f64,
+}
+
+/// The gait of `db` that bursts at `frequency` (Hz) and `amplitude` (L) from `lower` to `upper` (L/s)
+/// and coasts back: its report, the gait and its burst (SI).
+pub fn assemble_gait(
+    db: &Database,
+    frequency: f64,
+    amplitude: f64,
+    upper: f64,
+    lower: f64,
+) -> Result<(AssembleReport, gait::Gait, gait::ExponentialBurst)> {
     for (name, v) in [
-        ("--frequency", args.frequency),
-        ("--amplitude", args.amplitude),
-        ("--upper", args.upper),
-        ("--lower", args.lower),
+        ("--frequency", frequency),
+        ("--amplitude", amplitude),
+        ("--upper", upper),
+        ("--lower", lower),
     ] {
         if !(v.is_finite() && v > 0.0) {
             return Err(ReportError::Refused(format!(
@@ -369,42 +437,30 @@ pub fn assemble(args: AssembleArgs) -> Result<Said> {
             )));
         }
     }
-    let db = load(&args.database)?;
     let length = db.fish().length_m;
     let burst = db
-        .burst(args.frequency, args.amplitude)
+        .burst(frequency, amplitude)
         .map_err(|e| ReportError::Data(format!("{e}")))?;
     let terminal = burst.terminal_velocity / length;
-    if args.upper >= terminal {
+    if upper >= terminal {
         return Err(ReportError::Refused(format!(
-            "--upper: {} L/s is not below the terminal velocity {terminal:.4} L/s of the burst at f = {} Hz, A = {} L",
-            args.upper, args.frequency, args.amplitude
+            "--upper: {upper} L/s is not below the terminal velocity {terminal:.4} L/s of the burst at f = {frequency} Hz, A = {amplitude} L"
         )));
     }
     let coast_min = db.coast().velocity_range().0 / length;
-    if args.lower < coast_min || args.lower >= args.upper {
+    if lower < coast_min || lower >= upper {
         return Err(ReportError::Refused(format!(
-            "--lower: {} L/s must lie in [{coast_min}, --upper) L/s (from the coast's lowest speed up to U_U)",
-            args.lower
+            "--lower: {lower} L/s must lie in [{coast_min}, --upper) L/s (from the coast's lowest speed up to U_U)"
         )));
     }
     let g = gait::assemble(
         &burst,
         db.coast(),
-        args.upper * length,
-        args.lower * length,
+        upper * length,
+        lower * length,
         db.fish().mass,
     )
     .map_err(|e| ReportError::Data(format!("{e}")))?;
-    #[derive(Serialize)]
-    struct AssembleReport {
-        database: String,
-        #[serde(flatten)]
-        gait: GaitReport,
-        mean_speed: f64,
-        distance_per_cycle: f64,
-        energy_per_cycle: f64,
-    }
     let report = AssembleReport {
         database: db.name().to_string(),
         gait: gait_report(&g, length),
@@ -412,6 +468,16 @@ pub fn assemble(args: AssembleArgs) -> Result<Said> {
         distance_per_cycle: (g.burst_distance + g.coast_distance) / length,
         energy_per_cycle: g.energy,
     };
+    Ok((report, g, burst))
+}
+
+/// `gait assemble`: one gait, its summary, time series and figures.
+pub fn assemble(args: AssembleArgs) -> Result<Said> {
+    let mut said = Said::default();
+    let db = load(&args.database)?;
+    let length = db.fish().length_m;
+    let (report, g, burst) =
+        assemble_gait(&db, args.frequency, args.amplitude, args.upper, args.lower)?;
     let text = json(&report)?;
     if let Some(out) = &args.out {
         let points = gait::time_series(&g, &burst, db.coast(), 3, 100);
@@ -500,18 +566,17 @@ pub fn assemble(args: AssembleArgs) -> Result<Said> {
     Ok(said)
 }
 
-/// `gait continuous`: the optimal continuous gait at each speed.
-pub fn continuous(args: ContinuousArgs) -> Result<Said> {
-    let mut said = Said::default();
-    check_speeds(&args.speeds)?;
-    let db = load(&args.database)?;
+/// The optimal continuous gait (paper Eq. 12) of `db`, named `source`, at each of `speeds` (L/s),
+/// in the paper's search box.
+pub fn continuous_gaits(db: &Database, source: &str, targets: &[f64]) -> Result<ContinuousOutput> {
+    check_speeds(targets)?;
     let length = db.fish().length_m;
-    let space = SearchSpace::paper(&db)
-        .map_err(|e| ReportError::Data(format!("database `{}`: {e}", args.database)))?;
-    let search = gait::continuous::ContinuousSearch::new(&db, &space)
+    let space = SearchSpace::paper(db)
+        .map_err(|e| ReportError::Data(format!("database `{source}`: {e}")))?;
+    let search = gait::continuous::ContinuousSearch::new(db, &space)
         .map_err(|e| ReportError::Data(format!("{e}")))?;
-    let mut speeds = Vec::with_capacity(args.speeds.len());
-    for &s in &args.speeds {
+    let mut speeds = Vec::with_capacity(targets.len());
+    for &s in targets {
         let c = search
             .optimize(s * length)
             .map_err(|e| ReportError::Data(format!("{e}")))?;
@@ -521,10 +586,18 @@ pub fn continuous(args: ContinuousArgs) -> Result<Said> {
             continuous: ContinuousReport::new(&c, None, &flags),
         });
     }
-    let report = ContinuousOutput {
+    Ok(ContinuousOutput {
         database: db.name().to_string(),
         speeds,
-    };
+    })
+}
+
+/// `gait continuous`: the optimal continuous gait at each speed.
+pub fn continuous(args: ContinuousArgs) -> Result<Said> {
+    let mut said = Said::default();
+    check_speeds(&args.speeds)?;
+    let db = load(&args.database)?;
+    let report = continuous_gaits(&db, &args.database, &args.speeds)?;
     let text = json(&report)?;
     if let Some(out) = &args.out {
         let mut csv = String::from("target [L/s],f [Hz],A [L],cot [1],flags\n");
