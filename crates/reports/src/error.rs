@@ -5,9 +5,6 @@ use thiserror::Error;
 /// What can keep a report, a table or a figure from being made.
 #[derive(Debug, Error)]
 pub enum ReportError {
-    /// The gait method refused the database or the request; the message names the option.
-    #[error("{0}")]
-    Gait(String),
     /// A file or figure could not be written.
     #[error(transparent)]
     Render(#[from] render::RenderError),

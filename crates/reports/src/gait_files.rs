@@ -130,8 +130,13 @@ pub fn load(name: &str) -> Result<Database> {
     db.map_err(|e| ReportError::Data(format!("database `{name}`: {e}")))
 }
 
-/// Refuses non-positive or non-finite target speeds.
+/// Refuses an empty list and non-positive or non-finite target speeds.
 pub fn check_speeds(speeds: &[f64]) -> Result<()> {
+    if speeds.is_empty() {
+        return Err(ReportError::Refused(
+            "--speeds: no speed given; expected at least one speed in L/s".to_string(),
+        ));
+    }
     if let Some(bad) = speeds.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
         return Err(ReportError::Refused(format!(
             "--speeds: {bad} is not a positive speed in L/s"
@@ -463,7 +468,12 @@ pub fn assemble_gait(
     .map_err(|e| ReportError::Data(format!("{e}")))?;
     let report = AssembleReport {
         database: db.name().to_string(),
-        gait: gait_report(&g, length),
+        // The thresholds as given, not through the round trip to m/s.
+        gait: GaitReport {
+            upper,
+            lower,
+            ..gait_report(&g, length)
+        },
         mean_speed: g.mean_speed / length,
         distance_per_cycle: (g.burst_distance + g.coast_distance) / length,
         energy_per_cycle: g.energy,

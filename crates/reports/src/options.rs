@@ -89,7 +89,7 @@ fn cli_unit(bound: Bound, dimension: u8) -> &'static str {
 pub fn gait_error(e: GaitError, length: f64, dimension: u8) -> ReportError {
     match e {
         GaitError::Parameter { name, message } => {
-            ReportError::Data(format!("{}: {message}", flag(name)))
+            ReportError::Refused(format!("{}: {message}", flag(name)))
         }
         GaitError::Infeasible {
             gait,

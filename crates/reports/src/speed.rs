@@ -78,7 +78,7 @@ pub fn speeds_to_scan(
             .map_err(|e| gait_error(e, l, fish.dimension))?,
     };
     if speeds.is_empty() {
-        return Err(ReportError::Data(format!(
+        return Err(ReportError::Refused(format!(
             "--step: {step} L/s leaves no speed below the fastest terminal velocity of the searched box"
         )));
     }
