@@ -13,6 +13,7 @@ from ._native import __version__
 from .database import Database
 from .errors import (
     BurstcoastError,
+    Cancelled,
     CaseError,
     DataError,
     InvalidInput,
@@ -58,4 +59,5 @@ __all__ = [
     "DataError",
     "SolverError",
     "OutputError",
+    "Cancelled",
 ]

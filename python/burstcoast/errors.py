@@ -19,11 +19,15 @@ class DataError(BurstcoastError):
 
 
 class SolverError(BurstcoastError):
-    """The flow solver or the swimmer refused the set-up (e.g. not enough memory) or failed in a run."""
+    """The flow solver or the swimmer failed during a run (the message names the last good checkpoint)."""
 
 
 class OutputError(BurstcoastError, OSError):
     """A file or folder could not be read or written (the message names it)."""
+
+
+class Cancelled(BurstcoastError):
+    """A run stopped because its ``cancel`` event was set; it can be resumed."""
 
 
 __all__ = [
@@ -33,4 +37,5 @@ __all__ = [
     "DataError",
     "SolverError",
     "OutputError",
+    "Cancelled",
 ]

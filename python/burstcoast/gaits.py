@@ -9,8 +9,10 @@ dimensionless), and adds NumPy columns of it.
 from __future__ import annotations
 
 import json
+import math
 import os
 import pathlib
+import warnings
 from dataclasses import dataclass, field
 from typing import Any, Dict, Iterable, Optional, Sequence, Union
 
@@ -19,6 +21,7 @@ import numpy as np
 from . import _native
 from ._tables import columns, dataframe
 from .database import Database, PathLike
+from .errors import InvalidInput
 
 #: The optimisers: ``scan`` (the paper's exhaustive grid) and ``fast`` (grid plus Nelder-Mead).
 METHODS = ("scan", "fast")
@@ -34,18 +37,41 @@ def _database(db: DatabaseLike) -> Database:
     return Database.load(db)
 
 
+def _number(name: str, value: Any) -> float:
+    """`value` as a finite float, or InvalidInput naming `name`."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InvalidInput(f"{name}: {value!r} is not allowed; expected a finite number")
+    return float(value)
+
+
 def _speeds(speeds: Union[float, Iterable[float]]) -> list:
+    """Target speeds (L/s) as floats; the library refuses an empty list and non-positive speeds."""
     if isinstance(speeds, (int, float)):
-        return [float(speeds)]
-    return [float(s) for s in speeds]
+        speeds = [speeds]
+    return [_number("speeds", s) for s in speeds]
 
 
 def _options(options: Dict[str, Any]) -> str:
-    """The metabolic and limit options as the native module's JSON; ``basal`` may be a power (W)."""
-    given = {k: v for k, v in options.items() if v is not None}
-    if "basal" in given and not isinstance(given["basal"], str):
-        given["basal"] = repr(float(given["basal"]))
+    """The metabolic and limit options as the native module's JSON; ``basal`` may be a power (W) or
+    the name of a resting-rate law."""
+    given: Dict[str, Any] = {}
+    for name, value in options.items():
+        if value is None:
+            continue
+        if name == "basal" and isinstance(value, str):
+            given[name] = value
+        elif name == "basal":
+            given[name] = repr(_number(name, value))
+        else:
+            given[name] = _number(name, value)
     return json.dumps(given)
+
+
+def _warn(notes: str) -> None:
+    """The command's notes other than the count of files written, as RuntimeWarnings."""
+    for line in notes.splitlines():
+        if line and not line.startswith("wrote "):
+            warnings.warn(line, RuntimeWarning, stacklevel=3)
 
 
 @dataclass
@@ -165,7 +191,8 @@ def assemble(
 ) -> AssembledGait:
     """The gait that bursts at frequency `f` (Hz) and amplitude `A` (L) from speed `lower` up to
     `upper` (L/s) and coasts back down (paper Eqs. 9-11)."""
-    out = json.loads(_native.assemble(_database(db)._native, float(f), float(A), float(upper), float(lower)))
+    values = [_number(n, v) for n, v in (("f", f), ("A", A), ("upper", upper), ("lower", lower))]
+    out = json.loads(_native.assemble(_database(db)._native, *values))
     series = {
         k: np.asarray(v, dtype=bool if k == "bursting" else float) for k, v in out["series"].items()
     }
@@ -196,7 +223,7 @@ def speed(
     text, note = _native.speed(
         _database(db)._native,
         None if speeds is None else _speeds(speeds),
-        float(step),
+        _number("step", step),
         method,
         _options(options),
         None if out is None else os.fspath(out),
@@ -210,7 +237,9 @@ def fit(db: DatabaseLike, out: Optional[PathLike] = None) -> Dict[str, Any]:
     Re-Sw law Re = c Sw^k (``c``, ``k``), the mean power coefficient and the spread of each time
     scale. With `out`, also writes its tables and figures there."""
     source = db.source if isinstance(db, Database) else os.fspath(db)
-    return json.loads(_native.fit(source, None if out is None else os.fspath(out)))
+    text, notes = _native.fit(source, None if out is None else os.fspath(out))
+    _warn(notes)
+    return json.loads(text)
 
 
 def report(
@@ -222,7 +251,12 @@ def report(
 ) -> pathlib.Path:
     """Writes the self-contained HTML report of a database (``burstcoast report``) to the folder
     `out`: the Fig. 5 fits, the optimal gaits at `speeds` (L/s), and the metabolic curves when
-    `metabolic` options (``basal``, ``muscle_efficiency``, ...) are given. Returns the page's path."""
+    `metabolic` options (``basal``, ``muscle_efficiency``, ...) are given, their cost curves every
+    `speed_step` (L/s). The report's notes (a fit that failed, a speed no gait reaches) become
+    RuntimeWarnings. Returns the page's path."""
     source = db.source if isinstance(db, Database) else os.fspath(db)
-    _native.report(source, os.fspath(out), _speeds(speeds), float(speed_step), _options(metabolic))
+    _, notes = _native.report(
+        source, os.fspath(out), _speeds(speeds), _number("speed_step", speed_step), _options(metabolic)
+    )
+    _warn(notes)
     return pathlib.Path(out) / "index.html"

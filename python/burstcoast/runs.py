@@ -7,7 +7,7 @@ import csv
 import json
 import os
 import pathlib
-import warnings
+import threading
 from dataclasses import dataclass
 from typing import Any, Dict, List, Mapping, Optional, Union
 
@@ -16,7 +16,7 @@ import numpy as np
 from . import _native
 from ._tables import dataframe
 from .database import PathLike
-from .errors import DataError, InvalidInput
+from .errors import CaseError, DataError, InvalidInput, OutputError
 
 #: The tables a run folder holds, by kind of run: (series file, summary file).
 _LAYOUTS = {
@@ -96,20 +96,44 @@ def _read_series(path: pathlib.Path):
     return comment, table
 
 
+def _nulls(value: Any, where: str = "") -> Optional[str]:
+    """The dotted name of the first null in a case dictionary, if any (TOML has no null)."""
+    if value is None:
+        return where or "case"
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            found = _nulls(v, f"{where}.{k}" if where else str(k))
+            if found:
+                return found
+    if isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            found = _nulls(v, f"{where}[{i}]")
+            if found:
+                return found
+    return None
+
+
 def _case_file(case: Mapping[str, Any], out: pathlib.Path) -> pathlib.Path:
     """Writes the case dictionary as `out`/case.toml (refusing a different case already there)."""
-    tables = json.loads(json.dumps(case))
-    glide = tables.get("run", {}).get("glide") if isinstance(tables.get("run"), dict) else None
+    null = _nulls(case)
+    if null:
+        raise CaseError(f"{null}: None is not allowed; leave the key out for its default")
+    tables = json.loads(json.dumps(case, default=os.fspath))
+    run_table = tables.get("run")
+    glide = run_table.get("glide") if isinstance(run_table, dict) else None
     if isinstance(glide, str) and not os.path.isabs(glide):
-        tables["run"]["glide"] = os.path.abspath(glide)
+        run_table["glide"] = os.path.abspath(glide)
     text = _native.case_toml(json.dumps(tables))
     path = out / "case.toml"
-    if path.exists() and path.read_text() != text:
-        raise InvalidInput(
-            f"out {out}: its case.toml is another case; choose another directory for this case"
-        )
-    out.mkdir(parents=True, exist_ok=True)
-    path.write_text(text)
+    try:
+        if path.exists() and path.read_text() != text:
+            raise InvalidInput(
+                f"out {out}: its case.toml is another case; choose another directory for this case"
+            )
+        out.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write the case: {e.strerror or e}") from None
     return path
 
 
@@ -118,27 +142,34 @@ def run(
     out: PathLike,
     resume: bool = False,
     stop_after: Optional[int] = None,
+    cancel: Optional[threading.Event] = None,
 ) -> Optional[RunData]:
     """Runs a flow or swimming case (a case file, or a dictionary of its tables as the TOML file would
-    hold them, SI units; a relative ``run.glide`` is taken from the working directory) into the
-    folder `out`, as ``burstcoast run CASE --out OUT [--resume]`` does, and returns its outputs.
+    hold them, SI units; a relative ``run.glide`` is taken from the working directory and stored as
+    an absolute path) into the folder `out`, as ``burstcoast run CASE --out OUT [--resume]`` does,
+    and returns its outputs.
 
-    The solver runs with the GIL released. Ctrl-C stops it after the step in progress with
-    ``KeyboardInterrupt``; its last checkpoint is kept and ``resume=True`` continues from it.
+    The solver runs with the GIL released. Started from the main thread, Ctrl-C (or any signal
+    handler that raises) stops it after the step in progress and the handler's exception
+    (``KeyboardInterrupt``) propagates; from another thread, set the `cancel` event (a
+    ``threading.Event``) to stop it with :class:`burstcoast.errors.Cancelled`. Either way the last
+    checkpoint is kept and ``resume=True`` continues to exactly the files an unbroken run writes.
     `stop_after` stops after that many steps as a killed run would (then ``None`` is returned).
     The run's warnings become ``RuntimeWarning``.
     """
+    if stop_after is not None and (
+        isinstance(stop_after, bool) or not isinstance(stop_after, int) or not 1 <= stop_after < 2**63
+    ):
+        raise InvalidInput(f"stop_after: {stop_after!r} must be a positive whole number of steps")
     root = pathlib.Path(out)
     if isinstance(case, Mapping):
         path = _case_file(case, root)
     else:
         path = pathlib.Path(case)
-    if stop_after is not None and (not isinstance(stop_after, int) or stop_after < 1):
-        raise InvalidInput(f"stop_after: {stop_after!r} must be a positive whole number of steps")
-    outcome = json.loads(_native.run(os.fspath(path), os.fspath(root), bool(resume), stop_after))
-    notes: List[str] = outcome.get("notes", [])
-    for line in notes:
-        warnings.warn(line, RuntimeWarning, stacklevel=2)
+    main = threading.current_thread() is threading.main_thread()
+    outcome = json.loads(
+        _native.run(os.fspath(path), os.fspath(root), bool(resume), stop_after, main, cancel)
+    )
     if outcome["status"] != "finished":
         return None
     return load_run(root)

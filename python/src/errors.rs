@@ -13,10 +13,12 @@ pub enum Kind {
     Case,
     /// An input the call reads (a database, a run's files) that is not what it should be.
     Data,
-    /// The solver refused the set-up or failed during the run.
+    /// The solver failed during the run.
     Solver,
     /// A file or folder could not be read or written.
     Output,
+    /// A run stopped because its cancel event was set.
+    Cancelled,
 }
 
 impl Kind {
@@ -28,6 +30,7 @@ impl Kind {
             Kind::Data => "DataError",
             Kind::Solver => "SolverError",
             Kind::Output => "OutputError",
+            Kind::Cancelled => "Cancelled",
         }
     }
 
@@ -40,7 +43,7 @@ impl Kind {
                 .and_then(|c| c.cast_into::<PyType>().map_err(PyErr::from));
             match class {
                 Ok(class) => PyErr::from_type(class, message),
-                Err(e) => e,
+                Err(_) => pyo3::exceptions::PyRuntimeError::new_err(message),
             }
         })
     }
@@ -50,7 +53,7 @@ impl Kind {
 pub fn report_error(e: reports::ReportError) -> PyErr {
     use reports::ReportError as E;
     let kind = match &e {
-        E::Gait(_) | E::Refused(_) => Kind::Invalid,
+        E::Refused(_) => Kind::Invalid,
         E::Data(_) | E::Database(_) => Kind::Data,
         E::Render(_) | E::Io { .. } => Kind::Output,
     };

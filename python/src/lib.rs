@@ -151,22 +151,27 @@ fn method(name: &str) -> PyResult<gait::Method> {
 /// and the limits.
 #[pyfunction]
 fn optimize(
+    py: Python<'_>,
     db: &NativeDatabase,
     speeds: Vec<f64>,
     method_name: &str,
     options: &str,
 ) -> PyResult<(String, String)> {
     let options = Options::parse(options)?;
-    let found = gait_files::optimize_database(
-        &db.db,
-        &speeds,
-        method(method_name)?,
-        &options.metabolic(),
-        &options.limits(),
-    )
-    .map_err(report_error)?;
-    let text = found.json(&db.db).map_err(report_error)?;
-    Ok((text, found.note))
+    let method = method(method_name)?;
+    let found = py
+        .detach(|| {
+            let found = gait_files::optimize_database(
+                &db.db,
+                &speeds,
+                method,
+                &options.metabolic(),
+                &options.limits(),
+            )?;
+            Ok((found.json(&db.db)?, found.note))
+        })
+        .map_err(report_error)?;
+    Ok(found)
 }
 
 /// The optimal continuous gait at each of `speeds` (L/s): the JSON `gait continuous --json` prints.
@@ -205,33 +210,40 @@ fn assemble(
 }
 
 /// The Fig. 5 fits of a database folder with burst time series: the JSON `database fit` prints,
-/// without `out` when nothing is written. With `out`, also writes its tables and figures there.
+/// without `out` when nothing is written, and its notes. With `out`, also writes its tables and
+/// figures there.
 #[pyfunction]
 #[pyo3(signature = (source, out=None))]
-fn fit(source: PathBuf, out: Option<PathBuf>) -> PyResult<String> {
+fn fit(py: Python<'_>, source: PathBuf, out: Option<PathBuf>) -> PyResult<(String, String)> {
     let Some(out) = out else {
-        let db = gait::Database::load(&source)
-            .map_err(|e| Kind::Data.raise(format!("database {}: {e}", source.display())))?;
-        let fig5 = gait::fit::fit_database(&db)
-            .map_err(|e| Kind::Data.raise(format!("database {}: {e}", source.display())))?;
+        let fig5 = py.detach(|| {
+            let db = gait::Database::load(&source)?;
+            gait::fit::fit_database(&db)
+        });
+        let fig5 =
+            fig5.map_err(|e| Kind::Data.raise(format!("database {}: {e}", source.display())))?;
         let mut summary = reports::fit::summary(&fig5, Path::new(""));
         if let Some(map) = summary.as_object_mut() {
             map.remove("out");
         }
-        return Ok(summary.to_string());
+        return Ok((summary.to_string(), String::new()));
     };
-    let said = reports::fit::run(&reports::fit::FitArgs {
+    let args = reports::fit::FitArgs {
         database: source,
         out: Some(out),
-    })
-    .map_err(report_error)?;
-    Ok(said.stdout.trim_end().to_string())
+    };
+    let said = py
+        .detach(|| reports::fit::run(&args))
+        .map_err(report_error)?;
+    Ok((said.stdout.trim_end().to_string(), said.stderr))
 }
 
-/// Writes the HTML report of the database `source` to `out` (the `report` command); returns what the
-/// command prints: (standard output, notes).
+/// Writes the HTML report of the database `source` to `out` (the `report` command) with the gaits
+/// at `speeds` (L/s) and the metabolic curves every `speed_step` (L/s) when `options` give a cost
+/// model; returns what the command prints: (standard output, notes).
 #[pyfunction]
 fn report(
+    py: Python<'_>,
     source: String,
     out: PathBuf,
     speeds: Vec<f64>,
@@ -244,28 +256,31 @@ fn report(
             "options: the report takes the metabolic options only (basal, temperature, depth, muscle_efficiency, coast_factor)".to_string(),
         ));
     }
-    let speeds = speeds
-        .iter()
-        .map(|s| s.to_string())
-        .collect::<Vec<_>>()
-        .join(",");
-    let said = reports::page::run(&reports::page::ReportArgs {
+    let args = reports::page::ReportArgs {
         database: source,
         out,
-        speeds,
+        speeds: speeds
+            .iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
         speed_step,
         metabolic: options.metabolic(),
-    })
-    .map_err(report_error)?;
+    };
+    let said = py
+        .detach(|| reports::page::run(&args))
+        .map_err(report_error)?;
     Ok((said.stdout, said.stderr))
 }
 
-/// The mean-speed scan of `gait speed` (the optimal gaits of both kinds at each speed, mechanical and
-/// metabolic costs, the optimal speeds): the JSON `gait speed --json` prints, and the notes. With
-/// `out`, also writes its table and figures there.
+/// The mean-speed scan of `gait speed` over `speeds` (L/s; `None`: every `step` L/s up to the fastest
+/// terminal speed): the optimal gaits of both kinds at each speed, mechanical and metabolic costs, the
+/// optimal speeds, as the JSON `gait speed --json` prints, and the notes. With `out`, also writes its
+/// table and figures there.
 #[pyfunction]
 #[pyo3(signature = (db, speeds, step, method_name, options, out=None))]
 fn speed(
+    py: Python<'_>,
     db: &NativeDatabase,
     speeds: Option<Vec<f64>>,
     step: f64,
@@ -274,23 +289,33 @@ fn speed(
     out: Option<PathBuf>,
 ) -> PyResult<(String, String)> {
     let options = Options::parse(options)?;
-    let (settings, model, scan, note) = reports::speed::scan(
-        &db.db,
-        &options.metabolic(),
-        &options.limits(),
-        speeds.as_deref(),
-        step,
-        method(method_name)?,
-    )
-    .map_err(report_error)?;
-    let files = reports::speed::SpeedFiles::render(&db.db, &scan, &settings, model.as_ref(), &note)
-        .map_err(report_error)?;
-    if let Some(out) = &out {
-        files.write(out).map_err(report_error)?;
-    }
-    let text =
-        serde_json::to_string_pretty(&files.json).map_err(|e| Kind::Data.raise(e.to_string()))?;
-    Ok((text, note))
+    let method = method(method_name)?;
+    py.detach(|| {
+        let (settings, model, scan, note) = reports::speed::scan(
+            &db.db,
+            &options.metabolic(),
+            &options.limits(),
+            speeds.as_deref(),
+            step,
+            method,
+        )?;
+        let files =
+            reports::speed::SpeedFiles::render(&db.db, &scan, &settings, model.as_ref(), &note)?;
+        if let Some(out) = &out {
+            files.write(out)?;
+        }
+        let length = db.db.fish().length_m;
+        let mut notes = vec![note];
+        notes.extend(
+            scan.unreachable
+                .iter()
+                .map(|(u, why)| format!("{:.3} L/s is unreachable: {why}", u / length)),
+        );
+        let text = serde_json::to_string_pretty(&files.json)
+            .map_err(|e| reports::ReportError::Data(e.to_string()))?;
+        Ok((text, notes.join("\n")))
+    })
+    .map_err(report_error)
 }
 
 /// A case given as JSON (a flow or swimming case's tables) as TOML text.
@@ -301,23 +326,36 @@ fn case_toml(case: &str) -> PyResult<String> {
     toml::to_string(&value).map_err(|e| Kind::Case.raise(format!("case: {e}")))
 }
 
-/// Runs the case file `case` into `out` with the GIL released, stopping at Ctrl-C after the step in
-/// progress (the run is then resumable). Returns what the run did as JSON, with its notes.
+/// Issues each line as a Python `RuntimeWarning`.
+fn warn_all(py: Python<'_>, lines: &[String]) -> PyResult<()> {
+    let category = py.get_type::<pyo3::exceptions::PyRuntimeWarning>();
+    for line in lines {
+        let text = std::ffi::CString::new(line.replace('\0', " "))
+            .map_err(|e| Kind::Data.raise(e.to_string()))?;
+        PyErr::warn(py, category.as_any(), &text, 2)?;
+    }
+    Ok(())
+}
+
+/// Runs the case file `case` into `out` with the GIL released. It stops after the step in progress
+/// when a signal handler raises (`signals`: started from the main thread) or when `cancel.is_set()`;
+/// the run is then resumable. Its notes become `RuntimeWarning`s. Returns what the run did as JSON.
 #[pyfunction]
-#[pyo3(signature = (case, out, resume=false, stop_after=None))]
+#[pyo3(signature = (case, out, resume=false, stop_after=None, signals=true, cancel=None))]
 fn run(
     py: Python<'_>,
     case: PathBuf,
     out: PathBuf,
     resume: bool,
     stop_after: Option<u64>,
+    signals: bool,
+    cancel: Option<Py<PyAny>>,
 ) -> PyResult<String> {
-    let watch = monitor::Signals::default();
+    let watch = monitor::Watch::new(signals, cancel);
     let options = runs::RunOptions { resume, stop_after };
     let outcome = py.detach(|| runs::run_file(&case, &out, &options, &watch));
-    let notes = watch.notes();
-    let outcome = outcome.map_err(run_error)?;
-    let value = match outcome {
+    warn_all(py, &watch.notes())?;
+    let value = match outcome.map_err(run_error)? {
         runs::Outcome::Flow {
             steps, time, wall, ..
         } => {
@@ -330,16 +368,22 @@ fn run(
             reason,
         } => {
             if reason == runs::StopReason::Interrupted {
-                return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(format!(
+                let resume = format!(
                     "{}: stopped at t = {time} s after {steps} steps; run again with resume=True to continue",
                     out.display()
-                )));
+                );
+                return Err(match watch.take_stop() {
+                    Some(monitor::Stop::Signal(e)) => {
+                        warn_all(py, &[resume])?;
+                        e
+                    }
+                    Some(monitor::Stop::Cancelled) => Kind::Cancelled.raise(resume),
+                    _ => pyo3::exceptions::PyRuntimeError::new_err(resume),
+                });
             }
             serde_json::json!({ "status": "stopped", "steps": steps, "time": time })
         }
     };
-    let mut value = value;
-    value["notes"] = serde_json::json!(notes);
     Ok(value.to_string())
 }
 

@@ -67,7 +67,7 @@ def test_speed_is_the_command_line_scan(cli, tmp_path):
     scan = bc.speed("paper", basal=6.36e-5, muscle_efficiency=0.25, out=tmp_path)
     expected = cli.json("gait", "speed", "--database", "paper", "--basal", "6.36e-5", "--muscle-efficiency", "0.25", "--json")
     assert scan.data == expected
-    assert (tmp_path / "speed.json").is_file()
+    assert json.loads((tmp_path / "speed.json").read_text()) == expected
 
 
 def test_fit_is_the_command_line_fit(cli, root, tmp_path):
@@ -76,6 +76,14 @@ def test_fit_is_the_command_line_fit(cli, root, tmp_path):
     del expected["out"]
     assert laws == expected
     assert 0 < laws["r_squared"] <= 1
+
+
+def test_fit_with_out_writes_the_command_line_files(cli, root, tmp_path):
+    laws = bc.fit(bc.Database.load(root / DB64), out=tmp_path / "py")
+    cli("database", "fit", DB64, "--out", tmp_path / "cli")
+    assert laws["out"] == str(tmp_path / "py")
+    for name in ("fit_cases.csv", "fit_series.csv"):
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
 
 
 def test_report_writes_the_command_line_page(cli, root, tmp_path, monkeypatch):
@@ -107,6 +115,8 @@ def test_database_tables(root):
         (lambda: bc.optimize("paper", [-3]), ["gait", "optimize", "--database", "paper", "--speeds=-3"], bc.InvalidInput),
         (lambda: bc.continuous("no/such/database", [3]), ["gait", "continuous", "--database", "no/such/database", "--speeds", "3"], bc.DataError),
         (lambda: bc.assemble("paper", 7.4, 0.32, 40, 1.99), ["gait", "assemble", "--database", "paper", "--frequency", "7.4", "--amplitude", "0.32", "--upper", "40", "--lower", "1.99"], bc.InvalidInput),
+        (lambda: bc.optimize("paper", [3], muscle_efficiency=2), ["gait", "optimize", "--database", "paper", "--speeds", "3", "--muscle-efficiency", "2"], bc.InvalidInput),
+        (lambda: bc.speed("paper", basal="bogus"), ["gait", "speed", "--database", "paper", "--basal", "bogus"], bc.InvalidInput),
     ],
 )
 def test_errors_carry_the_command_line_message(cli, call, args, exception):
@@ -114,6 +124,22 @@ def test_errors_carry_the_command_line_message(cli, call, args, exception):
         call()
     assert str(raised.value) == cli.error(*args)
     assert isinstance(raised.value, bc.BurstcoastError)
+
+
+def test_empty_and_non_finite_inputs_are_refused():
+    with pytest.raises(bc.InvalidInput, match="speeds"):
+        bc.continuous("paper", [])
+    with pytest.raises(bc.InvalidInput, match="speeds"):
+        bc.optimize("paper", [])
+    with pytest.raises(bc.InvalidInput, match="max_power: nan"):
+        bc.optimize("paper", [3], max_power=float("nan"))
+    with pytest.raises(bc.InvalidInput, match="basal: True"):
+        bc.optimize("paper", [3], basal=True)
+
+
+def test_the_assembled_gait_keeps_its_thresholds_as_given():
+    gait = bc.assemble("paper", 7.4, 0.32, 4.16, 1.99)
+    assert gait.summary["upper"] == 4.16 and gait.summary["lower"] == 1.99
 
 
 def test_unknown_method_and_option_are_refused():
@@ -134,4 +160,6 @@ def test_the_example_script_runs(root, tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert (tmp_path / "gaits.png").stat().st_size > 10_000
-    assert "saving" in done.stdout
+    rows = [line.split() for line in done.stdout.splitlines() if line.strip().endswith("%")]
+    assert len(rows) == 9
+    assert all(0 < float(r[-1].rstrip("%")) < 100 for r in rows)

@@ -50,7 +50,11 @@ def test_flow_run_from_a_dict_is_the_command_line_run(cli, tmp_path):
     for name, column in result.columns.items():
         np.testing.assert_array_equal(column, back[name])
     assert result["step"][-1] == result.summary["steps"]
-    assert result.summary == json.loads((tmp_path / "py" / "summary.json").read_text())
+    cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    drop = WALL | {"case"}
+    assert {k: v for k, v in result.summary.items() if k not in drop} == {
+        k: v for k, v in cli_summary.items() if k not in drop
+    }
 
 
 def test_swimming_run_from_a_file_is_the_command_line_run(cli, root, tmp_path):
@@ -70,7 +74,7 @@ def test_ctrl_c_stops_the_run_and_resume_finishes_it_to_the_same_bytes(cli, tmp_
     started = time.monotonic()
     timer = threading.Timer(1.5, os.kill, args=(os.getpid(), signal.SIGINT))
     timer.start()
-    with pytest.raises(KeyboardInterrupt, match="resume=True"):
+    with pytest.raises(KeyboardInterrupt), pytest.warns(RuntimeWarning, match="resume=True"):
         bc.run(case, tmp_path / "py")
     timer.join()
     assert time.monotonic() - started < 30, "the run did not stop soon after Ctrl-C"
@@ -81,6 +85,40 @@ def test_ctrl_c_stops_the_run_and_resume_finishes_it_to_the_same_bytes(cli, tmp_
     bc.run(case, tmp_path / "py", resume=True)
     cli("run", tmp_path / "py" / "case.toml", "--out", tmp_path / "cli")
     assert (tmp_path / "py" / "forces.csv").read_bytes() == (tmp_path / "cli" / "forces.csv").read_bytes()
+
+
+def test_a_run_in_another_thread_stops_on_its_cancel_event(cli, tmp_path):
+    case = cylinder(cells=(144, 72), end_time=12.0, checkpoint_interval=100)
+    cancel = threading.Event()
+    raised = []
+
+    def work():
+        try:
+            bc.run(case, tmp_path / "py", cancel=cancel)
+        except BaseException as e:  # noqa: BLE001 - the test inspects whatever the thread raised
+            raised.append(e)
+
+    worker = threading.Thread(target=work)
+    worker.start()
+    time.sleep(1.0)
+    assert worker.is_alive(), "the run finished before it could be cancelled"
+    cancel.set()
+    worker.join(timeout=30)
+    assert not worker.is_alive(), "the run did not stop after its cancel event was set"
+    assert len(raised) == 1 and isinstance(raised[0], bc.Cancelled), raised
+    assert "resume=True" in str(raised[0])
+    finished = bc.run(case, tmp_path / "py", resume=True)
+    cli("run", tmp_path / "py" / "case.toml", "--out", tmp_path / "cli")
+    assert (tmp_path / "py" / "forces.csv").read_bytes() == (tmp_path / "cli" / "forces.csv").read_bytes()
+    assert finished.summary["steps"] == finished["step"][-1]
+
+
+def test_bad_arguments_are_refused_before_anything_is_written(tmp_path):
+    with pytest.raises(bc.InvalidInput, match="stop_after"):
+        bc.run(cylinder(), tmp_path / "a", stop_after=0)
+    with pytest.raises(bc.CaseError, match="fluid.viscosity: None"):
+        bc.run({**cylinder(), "fluid": {"density": 1000.0, "viscosity": None}}, tmp_path / "b")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
 
 
 def test_stop_after_leaves_a_resumable_run(tmp_path):
@@ -108,7 +146,7 @@ def test_a_grid_too_large_for_the_machine_is_refused(cli, tmp_path):
     case["boundaries"].update(z_low={"type": "slip"}, z_high={"type": "slip"})
     case["boundaries"]["x_low"]["velocity"] = [0.05, 0.0, 0.0]
     case["bodies"] = [{"shape": "sphere", "centre": [1.0, 1.0, 1.0], "radius": 0.1}]
-    with pytest.raises(bc.BurstcoastError) as raised:
+    with pytest.raises(bc.CaseError) as raised:
         bc.run(case, tmp_path / "py")
     assert "GiB of memory" in str(raised.value) and "available" in str(raised.value)
     assert str(raised.value) == cli.error("run", tmp_path / "py" / "case.toml", "--out", tmp_path / "cli")
