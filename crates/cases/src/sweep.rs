@@ -307,6 +307,7 @@ impl Sweep {
             numerics: self.numerics.clone(),
             motion,
             run,
+            gait: None,
         }
     }
 

@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::Path;
 use swimmer::{
-    Envelope, FishShape, Fluid, Motion, Numerics, Profile, SwimSetup, Undulation, Window,
+    Envelope, FishShape, Fluid, GaitController, GaitRule, Motion, Numerics, Profile, SpeedEstimate,
+    SwimSetup, Undulation, Window,
 };
 
 use crate::error::{CaseError, Result};
@@ -33,6 +34,50 @@ pub struct SwimCase {
     pub motion: MotionSpec,
     /// Duration, stopping rule and output intervals.
     pub run: RunSpec,
+    /// A closed-loop burst-and-coast gait: the undulation switches on and off with the fish's speed.
+    pub gait: Option<GaitSpec>,
+}
+
+/// `[gait]`: burst at the kinematics' (f, α) until the speed estimate reaches `upper`, straighten and
+/// coast until it falls to `lower`, burst again; the run ends after `bouts` bouts, when the bouts
+/// repeat, or at `run.duration`. SI units.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitSpec {
+    /// Speed that ends a burst, U_U, m/s.
+    pub upper: f64,
+    /// Speed that ends a coast, U_L, m/s.
+    pub lower: f64,
+    /// Bouts to swim after the first burst from rest and its coast.
+    #[serde(default = "default_bouts")]
+    pub bouts: usize,
+    /// End earlier once a bout's mean speed changes by less than this fraction from the previous
+    /// bout's (e.g. 0.005); absent: swim all the bouts.
+    pub repeat_tolerance: Option<f64>,
+    /// Duration of the straightening into a coast and of the rise into a burst, s (default: half a
+    /// tail beat, 0.5/f).
+    pub ramp: Option<f64>,
+    /// The speed the switches read: `"period-mean"` (the mean over the last tail beat, the default)
+    /// or `"low-pass"` (first order, time constant `time_constant`).
+    #[serde(default)]
+    pub estimate: EstimateSpec,
+    /// Time constant of the `"low-pass"` estimate, s (default: one tail beat, 1/f).
+    pub time_constant: Option<f64>,
+}
+
+fn default_bouts() -> usize {
+    3
+}
+
+/// `gait.estimate`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum EstimateSpec {
+    /// The mean speed over the last tail beat.
+    #[default]
+    PeriodMean,
+    /// A first-order causal low-pass.
+    LowPass,
 }
 
 /// `[fish]`.
@@ -304,10 +349,54 @@ impl SwimCase {
         Ok(())
     }
 
+    /// The closed-loop gait's controller, starting from rest at t = 0, when the case has a `[gait]`.
+    pub fn controller(&self) -> Result<Option<GaitController>> {
+        let Some(g) = &self.gait else {
+            return Ok(None);
+        };
+        let k = &self.kinematics;
+        if k.start != 0.0 || k.stop.is_some() || k.ramp != 0.0 {
+            return Err(CaseError::invalid(
+                "gait",
+                "the gait switches the undulation itself; leave kinematics.start, kinematics.stop and kinematics.ramp out",
+            ));
+        }
+        if !matches!(self.motion, MotionSpec::Free) {
+            return Err(CaseError::invalid(
+                "gait",
+                "a closed-loop gait needs a free fish; leave [motion] out or give kind = \"free\"",
+            ));
+        }
+        if g.time_constant.is_some() && g.estimate != EstimateSpec::LowPass {
+            return Err(CaseError::invalid(
+                "gait.time_constant",
+                "is read by estimate = \"low-pass\" only",
+            ));
+        }
+        let period = 1.0 / k.frequency;
+        let rule = GaitRule {
+            upper: g.upper,
+            lower: g.lower,
+            period,
+            ramp: g.ramp.unwrap_or(0.5 * period),
+            bouts: g.bouts,
+            repeat_tolerance: g.repeat_tolerance,
+            estimate: match g.estimate {
+                EstimateSpec::PeriodMean => SpeedEstimate::PeriodMean,
+                EstimateSpec::LowPass => SpeedEstimate::LowPass {
+                    tau: g.time_constant.unwrap_or(period),
+                },
+            },
+        };
+        Ok(Some(GaitController::new(rule, 0.0)?))
+    }
+
     /// The library set-up; its errors name the case field.
     pub fn setup(&self) -> Result<SwimSetup> {
         let k = &self.kinematics;
-        let envelope = if k.start == 0.0 && k.stop.is_none() && k.ramp == 0.0 {
+        let envelope = if let Some(control) = self.controller()? {
+            control.envelope()
+        } else if k.start == 0.0 && k.stop.is_none() && k.ramp == 0.0 {
             Envelope::Always
         } else {
             Envelope::Burst {
@@ -367,10 +456,14 @@ impl SwimCase {
     /// SHA-256 (hex) of everything that determines the flow (not the output intervals), so a
     /// checkpoint is only resumed by the case that wrote it.
     pub fn hash(&self) -> String {
-        let physics = format!(
+        let mut physics = format!(
             "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
             self.fish, self.kinematics, self.fluid, self.window, self.numerics, self.motion
         );
+        // Only a gait case carries its gait, so the hashes of every other case stay as they were.
+        if let Some(g) = &self.gait {
+            physics += &format!("|{g:?}");
+        }
         let d = Sha256::digest(physics.as_bytes());
         d.iter().map(|b| format!("{b:02x}")).collect()
     }

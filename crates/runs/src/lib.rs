@@ -10,6 +10,7 @@ pub mod checkpoint;
 pub mod error;
 pub mod flow_run;
 pub mod forces_log;
+pub mod gait_outputs;
 pub mod monitor;
 pub mod swim_outputs;
 pub mod swim_run;

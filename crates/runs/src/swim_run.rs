@@ -92,16 +92,15 @@ pub fn run_case(run: &SwimRun) -> Result<Outcome> {
     };
     crate::forces_log::check_out_dir(&dirs.root, dirs.holds_run(), run.resume)?;
     let hash = case.hash();
+    let mut control = case.controller().map_err(in_case)?;
     let mut samples = vec![swimmer.last()];
+    let mut restored = None;
     if run.resume
         && let Some((path, ckpt)) = latest(&dirs, &hash, run.monitor)?
     {
         let step = ckpt.step;
         let (state, fields) =
             unpack(ckpt).map_err(|why| RunError::Refused(format!("{}: {why}", path.display())))?;
-        swimmer
-            .restore(state, fields)
-            .map_err(|e| RunError::Refused(format!("{}: {e}", path.display())))?;
         let text = std::fs::read_to_string(dirs.samples_raw()).map_err(|e| {
             RunError::io(format!("{}: cannot read", dirs.samples_raw().display()), e)
         })?;
@@ -113,6 +112,22 @@ pub fn run_case(run: &SwimRun) -> Result<Outcome> {
                 samples.len().saturating_sub(1)
             )));
         }
+        restored = Some((path, state, fields));
+    }
+    // The gait's state is a function of the samples: replaying them recovers the phase (and the
+    // envelope the fish is rebuilt with) of the run that wrote the checkpoint.
+    if let Some(c) = control.as_mut() {
+        for s in &samples {
+            c.update(crate::gait_outputs::reading(s));
+        }
+        swimmer
+            .set_envelope(c.envelope())
+            .map_err(|e| in_case(e.into()))?;
+    }
+    if let Some((path, state, fields)) = restored {
+        swimmer
+            .restore(state, fields)
+            .map_err(|e| RunError::Refused(format!("{}: {e}", path.display())))?;
     }
     for d in [
         dirs.checkpoints(),
@@ -160,12 +175,25 @@ pub fn run_case(run: &SwimRun) -> Result<Outcome> {
             write_atomic(&dirs.fields().join(format!("t-{tf:08.4}.vti")), &bytes)?;
             next_field += 1;
         }
-        if now >= case.run.duration - 1e-12 || terminal(&samples, case) {
+        if now >= case.run.duration - 1e-12
+            || terminal(&samples, case)
+            || control.as_ref().is_some_and(|c| c.done())
+        {
             break;
         }
-        let s = swimmer.step().map_err(|e| in_case(e.into()))?;
+        let s = swimmer.step().map_err(|e| RunError::Failed {
+            error: Box::new(RunError::Swimmer(e)),
+            kept: kept_checkpoint(&dirs, swimmer.simulation().steps()),
+        })?;
         samples.push(s);
         steps_here += 1;
+        if let Some(c) = control.as_mut()
+            && let Some(envelope) = c.update(crate::gait_outputs::reading(&s))
+        {
+            swimmer
+                .set_envelope(envelope)
+                .map_err(|e| in_case(e.into()))?;
+        }
         progress.update(samples.len() as u64 - 1, s.time, s.time - now);
         if s.time >= next_checkpoint as f64 * case.run.checkpoint_interval - 1e-12 {
             checkpoint(&dirs, &hash, &swimmer, &samples)?;
@@ -195,7 +223,15 @@ pub fn run_case(run: &SwimRun) -> Result<Outcome> {
         &dirs.root.join("samples.csv"),
         crate::swim_outputs::csv(&series).as_bytes(),
     )?;
-    let summary = crate::swim_outputs::summary(&series, case, run.case_path);
+    let mut summary = crate::swim_outputs::summary(&series, case, run.case_path);
+    if let Some(c) = &control {
+        let mass = swimmer.mass();
+        write_atomic(
+            &dirs.root.join("bouts.csv"),
+            crate::gait_outputs::bouts_csv(c, mass).as_bytes(),
+        )?;
+        summary["gait"] = crate::gait_outputs::summary(c, mass, case.fish.length);
+    }
     write_atomic(
         &dirs.root.join("summary.json"),
         (pretty(&summary)? + "\n").as_bytes(),
@@ -334,6 +370,20 @@ fn terminal(samples: &[Sample], case: &SwimCase) -> bool {
     match means.as_slice() {
         [.., a, b] => *b > 0.0 && ((b - a) / b).abs() < tol,
         _ => false,
+    }
+}
+
+/// Which checkpoint a run that failed after step `step` keeps: the newest one in its folder.
+fn kept_checkpoint(dirs: &Dirs, step: u64) -> String {
+    let newest = std::fs::read_dir(dirs.checkpoints())
+        .into_iter()
+        .flatten()
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "ckpt"))
+        .max();
+    match newest {
+        Some(p) => format!("last good checkpoint: {}", p.display()),
+        None => format!("no checkpoint was written before step {step}"),
     }
 }
 

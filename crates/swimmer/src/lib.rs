@@ -3,6 +3,7 @@
 //! Lengths in the kinematics are in body lengths and times in seconds unless a name says otherwise;
 //! the swimming run works in SI (metres, seconds, kilograms per unit depth in 2D).
 
+pub mod controller;
 pub mod error;
 pub mod filter;
 pub mod fish;
@@ -13,6 +14,7 @@ mod quadrature;
 pub mod series;
 pub mod swim;
 
+pub use controller::{Bout, GaitController, GaitRule, Phase, Reading, SpeedEstimate};
 pub use error::SwimmerError;
 pub use fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
 pub use kinematics::{Envelope, Midline, MidlinePoint, Undulation};

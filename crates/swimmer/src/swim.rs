@@ -15,6 +15,7 @@ use flow::{Boundaries, FlowSettings, Grid, Inflow, Side, Simulation};
 
 use crate::error::{SwimmerError, require};
 use crate::fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
+use crate::kinematics::Envelope;
 
 /// Fluid properties (SI).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -481,6 +482,15 @@ impl Swimmer {
                 0.0
             };
         s
+    }
+
+    /// Replaces the undulation's envelope from now on (a closed-loop gait's switch). The body's shape
+    /// and its rates at the current time must not change, so the fish already in the flow stays
+    /// valid: switch off at or after the end of the rise, on when the body is straight.
+    pub fn set_envelope(&mut self, envelope: Envelope) -> Result<(), SwimmerError> {
+        envelope.validate()?;
+        self.setup.shape.undulation.envelope = envelope;
+        Ok(())
     }
 
     /// The last sample.
