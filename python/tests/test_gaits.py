@@ -146,7 +146,7 @@ def test_unknown_method_and_option_are_refused():
     with pytest.raises(bc.InvalidInput, match="method"):
         bc.optimize("paper", [3], method="grid")
     with pytest.raises(bc.InvalidInput, match="unknown field `colour`"):
-        bc.speed("paper", colour="red")
+        bc.speed("paper", colour=1.0)
 
 
 def test_the_example_script_runs(root, tmp_path):

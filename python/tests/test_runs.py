@@ -69,7 +69,16 @@ def test_swimming_run_from_a_file_is_the_command_line_run(cli, root, tmp_path):
     assert np.all(np.diff(result["time_s"]) > 0)
 
 
-def test_ctrl_c_stops_the_run_and_resume_finishes_it_to_the_same_bytes(cli, tmp_path):
+@pytest.fixture
+def ctrl_c_raises():
+    """SIGINT raising KeyboardInterrupt, as in an interactive session (Python leaves it ignored when
+    it starts ignored, as in a background job)."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_stops_the_run_and_resume_finishes_it_to_the_same_bytes(cli, tmp_path, ctrl_c_raises):
     case = cylinder(cells=(144, 72), end_time=12.0, checkpoint_interval=100)
     started = time.monotonic()
     timer = threading.Timer(1.5, os.kill, args=(os.getpid(), signal.SIGINT))

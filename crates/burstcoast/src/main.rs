@@ -3,6 +3,7 @@
 
 mod bench_cmd;
 mod database_cmd;
+mod gait_cmd;
 mod progress;
 mod run_cmd;
 mod validate_cmd;
@@ -28,7 +29,7 @@ enum Command {
     /// Measure the solver's cost in ns per cell per time step.
     Bench(bench_cmd::BenchArgs),
     /// Burst-and-coast and continuous gait optimisation from a database of bursts and a coast.
-    Gait(reports::gait_command::GaitArgs),
+    Gait(gait_cmd::GaitArgs),
     /// Build, inspect, distribute and fit a database of our own burst, coast and tow simulations.
     Database(database_cmd::DatabaseArgs),
     /// One self-contained HTML page of a database: contents, Fig. 4 panels, Fig. 5 fits, Figs. 6–7 gaits.
@@ -43,9 +44,7 @@ fn main() -> ExitCode {
         Command::Run(args) => run_cmd::run(&args).map(|()| true),
         Command::Validate(args) => validate_cmd::run(args),
         Command::Bench(args) => bench_cmd::run(args).map(|()| true),
-        Command::Gait(args) => reports::gait_command::run(args)
-            .map(|said| print_said(&said))
-            .map_err(Into::into),
+        Command::Gait(args) => gait_cmd::run(args).map(|()| true),
         Command::Database(args) => database_cmd::run(args).map(|()| true),
         Command::Report(args) => reports::page::run(&args)
             .map(|said| print_said(&said))

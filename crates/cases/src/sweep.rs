@@ -9,7 +9,8 @@ use std::path::Path;
 
 use crate::error::{CaseError, Result};
 use crate::swim_case::{
-    FishSpec, FluidSpec, KinematicsSpec, MotionSpec, NumericsSpec, RunSpec, SwimCase, WindowSpec,
+    FishSpec, FluidSpec, GaitSpec, KinematicsSpec, MotionSpec, NumericsSpec, RunSpec, SwimCase,
+    WindowSpec,
 };
 use crate::toml_text::deserialize;
 
@@ -379,6 +380,25 @@ impl Sweep {
             },
             Self::run_spec(duration, None, duration / 40.0),
         )
+    }
+
+    /// A closed-loop gait with this sweep's fish, fluid, window and numerics: bursts at (`frequency` Hz,
+    /// `alpha`) switched by `gait`, for at most `duration` seconds, pictures every tail beat.
+    pub fn gait_case(&self, frequency: f64, alpha: f64, gait: GaitSpec, duration: f64) -> SwimCase {
+        let mut case = self.base(
+            KinematicsSpec {
+                frequency,
+                alpha,
+                wavelength: swimmer::kinematics::DEFAULT_WAVELENGTH,
+                start: 0.0,
+                stop: None,
+                ramp: 0.0,
+            },
+            MotionSpec::Free,
+            Self::run_spec(duration, None, 1.0 / frequency),
+        );
+        case.gait = Some(gait);
+        case
     }
 
     /// SHA-256 (hex) of the sweep's content (not its formatting or comments): a database folder is only

@@ -7,6 +7,7 @@
 pub mod assemble;
 pub mod build;
 pub mod error;
+pub mod gait_swim;
 pub mod jobs;
 pub mod layout;
 pub mod status;

@@ -3,13 +3,6 @@
 
 use crate::error::{Result, Said};
 
-/// Gait assembly and optimisation from a database of bursts and a coast.
-#[cfg_attr(feature = "cli", derive(clap::Args))]
-pub struct GaitArgs {
-    #[cfg_attr(feature = "cli", command(subcommand))]
-    command: GaitCommand,
-}
-
 /// The `gait` subcommands.
 #[cfg_attr(feature = "cli", derive(clap::Subcommand))]
 pub enum GaitCommand {
@@ -27,8 +20,8 @@ pub enum GaitCommand {
 }
 
 /// Runs `burstcoast gait …`.
-pub fn run(args: GaitArgs) -> Result<Said> {
-    match args.command {
+pub fn run(command: GaitCommand) -> Result<Said> {
+    match command {
         GaitCommand::Optimize(a) => crate::gait_files::optimize(a),
         GaitCommand::Speed(a) => crate::speed::run(a),
         GaitCommand::Assemble(a) => crate::gait_files::assemble(a),

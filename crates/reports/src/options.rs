@@ -116,7 +116,7 @@ pub fn gait_error(e: GaitError, length: f64, dimension: u8) -> ReportError {
                     named.join(", ")
                 ),
             };
-            ReportError::Data(format!(
+            ReportError::Refused(format!(
                 "no {gait} gait reaches a mean speed of {target_body_lengths_per_s} L/s within the limits: {why}"
             ))
         }
@@ -242,12 +242,12 @@ impl MetabolicArgs {
             None => Basal::Given(0.0),
             Some("clarke-johnston") => Basal::Scaling {
                 temperature_c: self.temperature.ok_or_else(|| {
-                    ReportError::Data("--temperature: needed with --basal clarke-johnston (water temperature, °C)".to_string())
+                    ReportError::Refused("--temperature: needed with --basal clarke-johnston (water temperature, °C)".to_string())
                 })?,
                 rate: RestingRate::default(),
             },
             Some(text) => Basal::Given(text.trim().parse::<f64>().map_err(|_| {
-                ReportError::Data(format!(
+                ReportError::Refused(format!(
                     "--basal: `{text}` is neither a power in W nor `clarke-johnston`"
                 ))
             })?),

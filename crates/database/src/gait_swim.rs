@@ -1,0 +1,503 @@
+//! The optimiser's gaits swum in the solver: for each target speed, the optimal burst-and-coast gait of
+//! a database run closed loop ([`cases::swim_case::GaitSpec`]) with the database's own fish, fluid,
+//! window and numerics (the sweep stored in its folder), and the assembly error: the assembled and
+//! the simulated mean speed, cost of transport, t_B, t_C and δ side by side. Each speed is an entry
+//! (`OUT/speed-<U>/`) that resumes from its checkpoints and is skipped once done.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use crate::error::{DatabaseError, IoContext as _, Result};
+use crate::layout::{SWEEP_FILE, sha256_file};
+use cases::sweep::Sweep;
+use cases::swim_case::{EstimateSpec, GaitSpec, SwimCase};
+use gait::{Database, Gait, Method};
+use render::plot::{Figure, PALETTE, Series, Style};
+use render::staged::Staged;
+use runs::Outcome;
+use runs::swim_run::{SwimRun, run_case};
+use serde_json::{Value, json};
+use swimmer::{Envelope, Undulation};
+
+/// What to swim, and how.
+#[derive(Clone, Copy, Debug)]
+pub struct SwimOptions<'a> {
+    /// The database folder (with the `sweep.toml` that built it).
+    pub database: &'a Path,
+    /// Target mean speeds, L/s.
+    pub speeds: &'a [f64],
+    /// Output folder: one entry per speed and the comparison.
+    pub out: &'a Path,
+    /// Speeds run at once (default: the number of cores); each gets cores / jobs threads.
+    pub jobs: Option<usize>,
+    /// Bouts swum after the first burst from rest and its coast.
+    pub bouts: usize,
+    /// The optimiser.
+    pub method: Method,
+    /// Stop every run after this many steps, as a killed one would (for testing resumption).
+    pub stop_after: Option<u64>,
+}
+
+/// One target speed: the optimal gait as assembled and as swum.
+#[derive(Clone, Debug)]
+pub struct Swum {
+    /// Target mean speed, L/s.
+    pub target: f64,
+    /// The amplitude factor α of Eq. 1 that gives the gait's amplitude.
+    pub alpha: f64,
+    /// The assembled gait (SI).
+    pub assembled: Gait,
+    /// The bouts swum, as `bouts.csv` holds them (SI).
+    pub bouts: Vec<BoutRow>,
+    /// The entry's folder.
+    pub dir: PathBuf,
+}
+
+/// One row of an entry's `bouts.csv` (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoutRow {
+    /// When the bout's burst began, s.
+    pub start: f64,
+    /// When it ended, s.
+    pub end: f64,
+    /// Burst duration, s.
+    pub t_burst: f64,
+    /// Coast duration, s.
+    pub t_coast: f64,
+    /// Mean speed, m/s.
+    pub mean_speed: f64,
+    /// Cost of transport E/(m g d).
+    pub cot: f64,
+}
+
+/// The entry name of a target speed (L/s).
+fn entry_name(speed: f64) -> String {
+    format!("speed-{speed}")
+}
+
+/// The amplitude factor α whose tail amplitude at full envelope is `amplitude` (L), by bisection on
+/// the corrected kinematics the database's bursts were measured with.
+fn alpha_for(amplitude: f64, frequency: f64) -> Result<f64> {
+    let tail = |alpha: f64| -> Result<f64> {
+        let u = Undulation::new(
+            frequency,
+            alpha,
+            swimmer::kinematics::DEFAULT_WAVELENGTH,
+            Envelope::Always,
+        )
+        .map_err(|e| DatabaseError::Data(format!("kinematics: {e}")))?;
+        Ok(u.tail_amplitude())
+    };
+    let (mut lo, mut hi) = (0.0, 0.5);
+    if tail(hi)? < amplitude {
+        return Err(DatabaseError::Refused(format!(
+            "amplitude {amplitude} L: no α up to {hi} reaches it"
+        )));
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if tail(mid)? < amplitude {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
+}
+
+/// The closed-loop case of an optimal gait, capped at a duration that leaves it room for its bouts.
+fn gait_case(sweep: &Sweep, db: &Database, g: &Gait, alpha: f64, bouts: usize) -> Result<SwimCase> {
+    let burst = db.burst(g.frequency, g.amplitude)?;
+    let rise = burst.time_at(g.upper);
+    // Room for the first burst and coast and every bout at three times their assembled length,
+    // plus the estimate's lag and the ramps.
+    let duration = 3.0 * (rise + (bouts as f64 + 1.0) * g.period()) + 4.0 / g.frequency;
+    let spec = GaitSpec {
+        upper: g.upper,
+        lower: g.lower,
+        bouts,
+        repeat_tolerance: None,
+        ramp: None,
+        estimate: EstimateSpec::PeriodMean,
+        time_constant: None,
+    };
+    let mut case = sweep.gait_case(g.frequency, alpha, spec, duration);
+    case.run.checkpoint_interval = (duration / 20.0).min(0.25);
+    Ok(case)
+}
+
+/// Reads an entry's `bouts.csv`.
+fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
+    let text =
+        std::fs::read_to_string(path).context(|| format!("{}: cannot read", path.display()))?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", path.display())))
+    };
+    let [start, end, tb, tc, u, cot] = [
+        "start_s",
+        "end_s",
+        "t_burst_s",
+        "t_coast_s",
+        "mean_speed_m_s",
+        "cost_of_transport",
+    ]
+    .map(col);
+    let (start, end, tb, tc, u, cot) = (start?, end?, tb?, tc?, u?, cot?);
+    lines
+        .enumerate()
+        .map(|(k, line)| {
+            let v: Vec<f64> = line
+                .split(',')
+                .map(str::parse)
+                .collect::<std::result::Result<_, _>>()
+                .map_err(|e| {
+                    DatabaseError::Data(format!("{} line {}: {e}", path.display(), k + 2))
+                })?;
+            let get = |i: usize| {
+                v.get(i).copied().ok_or_else(|| {
+                    DatabaseError::Data(format!(
+                        "{} line {}: too few fields",
+                        path.display(),
+                        k + 2
+                    ))
+                })
+            };
+            Ok(BoutRow {
+                start: get(start)?,
+                end: get(end)?,
+                t_burst: get(tb)?,
+                t_coast: get(tc)?,
+                mean_speed: get(u)?,
+                cot: get(cot)?,
+            })
+        })
+        .collect()
+}
+
+/// Runs one speed's entry (or finds it done); returns whether it finished.
+fn run_entry(
+    dir: &Path,
+    case: &SwimCase,
+    stop_after: Option<u64>,
+    monitor: &dyn runs::Monitor,
+    label: &str,
+) -> Result<bool> {
+    let done = dir.join("done.json");
+    let hash = case.hash();
+    if let Ok(text) = std::fs::read_to_string(&done)
+        && serde_json::from_str::<Value>(&text)
+            .ok()
+            .is_some_and(|v| v["case_hash"] == hash.as_str())
+    {
+        return Ok(true);
+    }
+    std::fs::create_dir_all(dir).context(|| format!("cannot create {}", dir.display()))?;
+    let case_file = dir.join("case.toml");
+    let text = toml::to_string(case).map_err(|e| DatabaseError::Data(format!("{label}: {e}")))?;
+    if case_file.exists() && std::fs::read_to_string(&case_file).ok().as_deref() != Some(&text) {
+        std::fs::remove_dir_all(dir).context(|| format!("cannot remove {}", dir.display()))?;
+        std::fs::create_dir_all(dir).context(|| format!("cannot create {}", dir.display()))?;
+    }
+    render::write_atomic(&case_file, text.as_bytes())?;
+    let run = SwimRun {
+        case,
+        case_path: Path::new("case.toml"),
+        out: dir,
+        resume: true,
+        stop_after,
+        glide: None,
+        monitor,
+        label,
+    };
+    match run_case(&run)? {
+        Outcome::Summary(_) => {
+            let record = json!({
+                "case_hash": hash,
+                "summary_sha256": sha256_file(&dir.join("summary.json"))?,
+                "bouts_sha256": sha256_file(&dir.join("bouts.csv"))?,
+            });
+            render::write_atomic(&done, format!("{record:#}\n").as_bytes())?;
+            Ok(true)
+        }
+        _ => Ok(false),
+    }
+}
+
+/// Swims the optimal gait of each speed; `Some` with the comparison once every speed is done,
+/// `None` when runs were stopped before their end.
+pub fn swim(opts: &SwimOptions, monitor: &dyn runs::Monitor) -> Result<Option<Value>> {
+    if opts.speeds.is_empty() {
+        return Err(DatabaseError::Refused(
+            "--speeds: no speed given; expected at least one speed in L/s".into(),
+        ));
+    }
+    if let Some(bad) = opts.speeds.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+        return Err(DatabaseError::Refused(format!(
+            "--speeds: {bad} is not a positive speed in L/s"
+        )));
+    }
+    if opts.bouts == 0 {
+        return Err(DatabaseError::Refused(
+            "--bouts: 0 is not allowed; expected at least one bout".into(),
+        ));
+    }
+    if opts.jobs == Some(0) {
+        return Err(DatabaseError::Refused(
+            "--jobs: 0 is not allowed; expected at least 1 speed at a time".into(),
+        ));
+    }
+    let dir = opts.database;
+    let db = Database::load(dir)
+        .map_err(|e| DatabaseError::Data(format!("--database {}: {e}", dir.display())))?;
+    let sweep_file = dir.join(SWEEP_FILE);
+    if !sweep_file.is_file() {
+        return Err(DatabaseError::Refused(format!(
+            "--database {}: holds no {SWEEP_FILE}; the gaits are swum with the sweep that built the database (its fish, fluid, window and numerics)",
+            dir.display()
+        )));
+    }
+    let sweep = Sweep::load(&sweep_file)?;
+    let length = db.fish().length_m;
+    if (sweep.fish.length - length).abs() > 1e-12 * length {
+        return Err(DatabaseError::Refused(format!(
+            "--database {}: its sweep's fish is {} m long, the database's {length} m",
+            dir.display(),
+            sweep.fish.length
+        )));
+    }
+    let targets: Vec<f64> = opts.speeds.iter().map(|s| s * length).collect();
+    let optima = gait::optimize(&db, &targets, opts.method)
+        .map_err(|e| DatabaseError::Refused(format!("--speeds: {e}")))?;
+    let mut planned = Vec::with_capacity(optima.len());
+    for (&speed, o) in opts.speeds.iter().zip(&optima) {
+        let g = o.optimal;
+        let alpha = alpha_for(g.amplitude, g.frequency)?;
+        let case = gait_case(&sweep, &db, &g, alpha, opts.bouts)?;
+        planned.push((speed, alpha, g, case, opts.out.join(entry_name(speed))));
+    }
+    std::fs::create_dir_all(opts.out)
+        .context(|| format!("cannot create {}", opts.out.display()))?;
+    let cores = std::thread::available_parallelism().map_or(1, usize::from);
+    let jobs = opts.jobs.unwrap_or(cores).min(planned.len()).max(1);
+    let threads = (cores / jobs).max(1);
+    let queue = Mutex::new((0..planned.len()).rev().collect::<Vec<_>>());
+    let finished = Mutex::new(vec![false; planned.len()]);
+    let poisoned = || DatabaseError::Data("a run thread panicked".into());
+    let worker = || -> Result<()> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| DatabaseError::Data(format!("cannot start a thread pool: {e}")))?;
+        loop {
+            let Some(k) = queue.lock().map_err(|_| poisoned())?.pop() else {
+                return Ok(());
+            };
+            let (speed, _, _, case, entry) = &planned[k];
+            let label = format!("{:<12}", entry_name(*speed));
+            let done = pool.install(|| run_entry(entry, case, opts.stop_after, monitor, &label))?;
+            finished.lock().map_err(|_| poisoned())?[k] = done;
+            if done {
+                monitor.note(&format!("gait swim: {} done", entry_name(*speed)));
+            }
+        }
+    };
+    std::thread::scope(|s| {
+        let handles: Vec<_> = (0..jobs).map(|_| s.spawn(worker)).collect();
+        for h in handles {
+            h.join().map_err(|_| poisoned())??;
+        }
+        Ok::<(), DatabaseError>(())
+    })?;
+    if finished.lock().map_err(|_| poisoned())?.iter().any(|d| !d) {
+        return Ok(None);
+    }
+    let mut swum = Vec::with_capacity(planned.len());
+    for (speed, alpha, g, _, entry) in planned {
+        let bouts = read_bouts(&entry.join("bouts.csv"))?;
+        if bouts.is_empty() {
+            return Err(DatabaseError::Data(format!(
+                "{}: no bout was completed before run.duration; the gait's thresholds are not reached",
+                entry.display()
+            )));
+        }
+        swum.push(Swum {
+            target: speed,
+            alpha,
+            assembled: g,
+            bouts,
+            dir: entry,
+        });
+    }
+    let comparison = comparison(&db, &swum);
+    write_files(&db, &swum, &comparison, opts.out)?;
+    Ok(Some(comparison))
+}
+
+/// The relative difference (simulated − assembled)/assembled.
+fn relative(simulated: f64, assembled: f64) -> f64 {
+    (simulated - assembled) / assembled
+}
+
+/// The side-by-side table: for each speed the assembled gait and its last swum bout (speeds in L/s).
+fn comparison(db: &Database, swum: &[Swum]) -> Value {
+    let length = db.fish().length_m;
+    let rows: Vec<Value> = swum
+        .iter()
+        .filter_map(|s| {
+            let g = &s.assembled;
+            let b = s.bouts.last()?;
+            let delta = 100.0 * (g.upper - g.lower) / b.mean_speed;
+            Some(json!({
+                "target": s.target,
+                "f": g.frequency,
+                "A": g.amplitude,
+                "alpha": s.alpha,
+                "upper": g.upper / length,
+                "lower": g.lower / length,
+                "bouts": s.bouts.len(),
+                "assembled": {
+                    "mean_speed": g.mean_speed / length,
+                    "cot": g.cot,
+                    "t_burst": g.t_burst,
+                    "t_coast": g.t_coast,
+                    "delta": g.delta_percent,
+                },
+                "simulated": {
+                    "mean_speed": b.mean_speed / length,
+                    "cot": b.cot,
+                    "t_burst": b.t_burst,
+                    "t_coast": b.t_coast,
+                    "delta": delta,
+                },
+                "relative_difference": {
+                    "mean_speed": relative(b.mean_speed, g.mean_speed),
+                    "cot": relative(b.cot, g.cot),
+                    "t_burst": relative(b.t_burst, g.t_burst),
+                    "t_coast": relative(b.t_coast, g.t_coast),
+                    "delta": relative(delta, g.delta_percent),
+                },
+                "entry": s.dir.display().to_string(),
+            }))
+        })
+        .collect();
+    json!({
+        "database": db.name(),
+        "simulated_bout": "the last bout swum",
+        "speeds": rows,
+    })
+}
+
+/// comparison.json, comparison.csv and one velocity figure per speed (assembled and simulated).
+fn write_files(db: &Database, swum: &[Swum], comparison: &Value, out: &Path) -> Result<()> {
+    let mut staged = Staged::new(out)?;
+    staged.write("comparison.json", format!("{comparison:#}\n").as_bytes())?;
+    let mut csv = String::from(
+        "target [L/s],f [Hz],A [L],alpha,quantity,assembled,simulated,relative difference\n",
+    );
+    for row in comparison["speeds"].as_array().into_iter().flatten() {
+        for q in ["mean_speed", "cot", "t_burst", "t_coast", "delta"] {
+            csv += &format!(
+                "{},{},{},{},{q},{},{},{}\n",
+                row["target"],
+                row["f"],
+                row["A"],
+                row["alpha"],
+                row["assembled"][q],
+                row["simulated"][q],
+                row["relative_difference"][q]
+            );
+        }
+    }
+    staged.write("comparison.csv", csv.as_bytes())?;
+    let mut figures = Vec::new();
+    for s in swum {
+        let figure = velocity_figure(db, s)?;
+        let svg = render::plot::svg(&figure)?;
+        figures.push((format!("velocity-{}", entry_name(s.target)), figure, svg));
+    }
+    render::plot::stage_figures(&mut staged, &figures)?;
+    staged.commit()?;
+    Ok(())
+}
+
+/// The Fig. 7b analogue with the simulation: the swum speed (raw and low-passed) from the first
+/// bout on, and the assembled gait's velocity over as many cycles from the same start.
+fn velocity_figure(db: &Database, s: &Swum) -> Result<Figure> {
+    let length = db.fish().length_m;
+    let g = &s.assembled;
+    let (from, to) = match (s.bouts.first(), s.bouts.last()) {
+        (Some(a), Some(b)) => (a.start, b.end),
+        _ => (0.0, 0.0),
+    };
+    let samples = s.dir.join("samples.csv");
+    let text = std::fs::read_to_string(&samples)
+        .context(|| format!("{}: cannot read", samples.display()))?;
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| *h == name)
+            .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", samples.display())))
+    };
+    let (t, u, uf) = (
+        col("time_s")?,
+        col("speed_m_s")?,
+        col("speed_filtered_m_s")?,
+    );
+    let mut raw = Vec::new();
+    let mut filtered = Vec::new();
+    for line in lines {
+        let v: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| v.get(i).and_then(|x| x.parse::<f64>().ok());
+        if let (Some(time), Some(speed), Some(smooth)) = (num(t), num(u), num(uf))
+            && time >= from
+            && time <= to
+        {
+            raw.push((time - from, speed / length));
+            filtered.push((time - from, smooth / length));
+        }
+    }
+    let burst = db.burst(g.frequency, g.amplitude)?;
+    let assembled = gait::time_series(g, &burst, db.coast(), s.bouts.len(), 100)
+        .iter()
+        .map(|p| (p.time, p.velocity / length))
+        .collect();
+    Ok(Figure {
+        title: format!(
+            "{:.2} L/s: f = {:.2} Hz, A = {:.3} L, U_U = {:.3}, U_L = {:.3} L/s",
+            s.target,
+            g.frequency,
+            g.amplitude,
+            g.upper / length,
+            g.lower / length
+        ),
+        x_label: "time from the first bout t [s]".into(),
+        y_label: "swimming speed U [L/s]".into(),
+        series: vec![
+            Series {
+                label: "simulated".into(),
+                points: raw,
+                style: Style::Line,
+                color: PALETTE[3],
+            },
+            Series {
+                label: "simulated, low-passed".into(),
+                points: filtered,
+                style: Style::Line,
+                color: PALETTE[0],
+            },
+            Series {
+                label: "assembled".into(),
+                points: assembled,
+                style: Style::Line,
+                color: PALETTE[1],
+            },
+        ],
+    })
+}
