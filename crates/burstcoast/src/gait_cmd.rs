@@ -15,7 +15,7 @@ pub struct GaitArgs {
 #[derive(Subcommand)]
 enum GaitSub {
     #[command(flatten)]
-    Library(reports::gait_command::GaitCommand),
+    Library(Box<reports::gait_command::GaitCommand>),
     /// Swim each speed's optimal burst-and-coast gait in the solver (closed loop, the database's own
     /// fish and numerics) and compare it with the assembled gait: the assembly error.
     Swim(SwimArgs),
@@ -51,7 +51,7 @@ struct SwimArgs {
 pub fn run(args: GaitArgs) -> Result<()> {
     match args.command {
         GaitSub::Library(command) => {
-            crate::print_said(&reports::gait_command::run(command)?);
+            crate::print_said(&reports::gait_command::run(*command)?);
         }
         GaitSub::Swim(a) => {
             let monitor = crate::progress::Terminal::new();
