@@ -118,7 +118,8 @@ pub fn run_case(run: &SwimRun) -> Result<Outcome> {
     // envelope the fish is rebuilt with) of the run that wrote the checkpoint.
     if let Some(c) = control.as_mut() {
         for s in &samples {
-            c.update(crate::gait_outputs::reading(s));
+            c.update(crate::gait_outputs::reading(s))
+                .map_err(|e| in_case(e.into()))?;
         }
         swimmer
             .set_envelope(c.envelope())
@@ -188,7 +189,9 @@ pub fn run_case(run: &SwimRun) -> Result<Outcome> {
         samples.push(s);
         steps_here += 1;
         if let Some(c) = control.as_mut()
-            && let Some(envelope) = c.update(crate::gait_outputs::reading(&s))
+            && let Some(envelope) = c
+                .update(crate::gait_outputs::reading(&s))
+                .map_err(|e| in_case(e.into()))?
         {
             swimmer
                 .set_envelope(envelope)

@@ -193,7 +193,13 @@ pub struct GaitController {
     ranges: [f64; 4],
     bouts: Vec<Bout>,
     done: bool,
+    /// The estimate at the last whole tail beat of the current burst: (time s, estimate m/s).
+    beat: Option<(f64, f64)>,
 }
+
+/// A burst whose tail-beat mean speed changes by less than this fraction over a beat has reached its
+/// terminal speed (the databases' terminal criterion).
+const TERMINAL_CHANGE: f64 = 0.005;
 
 impl GaitController {
     /// A controller whose first burst starts from rest at time `start` (s).
@@ -215,6 +221,7 @@ impl GaitController {
             ],
             bouts: Vec::new(),
             done: false,
+            beat: None,
         })
     }
 
@@ -261,8 +268,10 @@ impl GaitController {
     }
 
     /// Reads the sample after a step; returns the new envelope when the phase switches. Readings
-    /// must come in time order; one at the start time only primes the estimate.
-    pub fn update(&mut self, r: Reading) -> Option<Envelope> {
+    /// must come in time order; one at the start time only primes the estimate. A burst that levels
+    /// off below U_U (its tail-beat mean speed changing by less than 0.5 % over a beat, a full beat after
+    /// the rise) is an error naming `gait.upper`: the threshold is above the burst's terminal speed.
+    pub fn update(&mut self, r: Reading) -> Result<Option<Envelope>, SwimmerError> {
         self.estimate = self.next_estimate(r);
         self.last = Some(r);
         let (e, u) = (self.estimate, r.speed);
@@ -273,7 +282,7 @@ impl GaitController {
             self.ranges[3].min(u),
         ];
         if self.done {
-            return None;
+            return Ok(None);
         }
         let ramp = self.rule.ramp;
         match self.phase {
@@ -284,8 +293,10 @@ impl GaitController {
                         start: r.time,
                     };
                     self.coast_start = Some(r);
-                    return Some(self.envelope());
+                    self.beat = None;
+                    return Ok(Some(self.envelope()));
                 }
+                self.check_terminal(r, start, e)?;
             }
             Phase::Coast { start, .. } => {
                 if r.time - start >= ramp && e <= self.rule.lower {
@@ -293,11 +304,37 @@ impl GaitController {
                     self.phase = Phase::Burst { start: r.time };
                     self.bout_start = Some(r);
                     self.ranges = [e, e, u, u];
-                    return (!self.done).then(|| self.envelope());
+                    return Ok((!self.done).then(|| self.envelope()));
                 }
             }
         }
-        None
+        Ok(None)
+    }
+
+    /// Refuses a burst (begun at `start`) whose estimate `e` has levelled off below U_U.
+    fn check_terminal(&mut self, r: Reading, start: f64, e: f64) -> Result<(), SwimmerError> {
+        let period = self.rule.period;
+        if r.time - start < self.rule.ramp + period {
+            return Ok(());
+        }
+        match self.beat {
+            None => self.beat = Some((r.time, e)),
+            Some((t, previous)) if r.time - t >= period => {
+                if e > 0.0 && ((e - previous) / e).abs() < TERMINAL_CHANGE {
+                    return Err(SwimmerError::invalid(
+                        "gait.upper",
+                        &format!(
+                            "a speed the burst reaches: it levelled off at {e:.6} m/s by t = {:.4} s",
+                            r.time
+                        ),
+                        self.rule.upper,
+                    ));
+                }
+                self.beat = Some((r.time, e));
+            }
+            Some(_) => {}
+        }
+        Ok(())
     }
 
     /// Closes the bout that ends at `r` (none before the first restart) and decides whether the
@@ -409,7 +446,8 @@ mod tests {
         for k in 0..=1000 {
             let t = k as f64 * dt;
             let u = 1.0 + 0.3 * (TAU * t / 0.1).sin();
-            c.update(Reading {
+            // Only the estimate is looked at here, not the stall check on a level burst.
+            let _ = c.update(Reading {
                 time: t,
                 speed: u,
                 energy: 0.0,
@@ -429,7 +467,7 @@ mod tests {
     fn the_low_pass_is_exact_for_a_step_and_for_a_ramp() {
         let tau = 0.02;
         let mut c = GaitController::new(rule(SpeedEstimate::LowPass { tau }), 0.0).unwrap();
-        c.update(Reading {
+        let _ = c.update(Reading {
             time: 0.0,
             speed: 0.0,
             energy: 0.0,
@@ -438,7 +476,8 @@ mod tests {
         // A ramp U = t: the exact response is t − τ (1 − e^{−t/τ}).
         for k in 1..=100 {
             let t = k as f64 * 1e-3;
-            c.update(Reading {
+            // Only the estimate is looked at here, not the stall check on a level burst.
+            let _ = c.update(Reading {
                 time: t,
                 speed: t,
                 energy: 0.0,

@@ -51,7 +51,7 @@ fn closed_loop(rule: GaitRule, end: f64) -> (GaitController, Vec<Switch>, Vec<Re
         energy: 0.0,
         distance: 0.0,
     };
-    c.update(first);
+    c.update(first).unwrap();
     readings.push(first);
     while p.time < end && !c.done() {
         let a0 = envelope.value(p.time);
@@ -70,7 +70,7 @@ fn closed_loop(rule: GaitRule, end: f64) -> (GaitController, Vec<Switch>, Vec<Re
         };
         readings.push(r);
         let before = c.estimate();
-        if let Some(e) = c.update(r) {
+        if let Some(e) = c.update(r).unwrap() {
             envelope = e;
             switches.push((p.time, c.phase(), [before, c.estimate()]));
         }
@@ -137,7 +137,7 @@ fn the_switches_are_causal_a_different_future_does_not_move_them() {
         if r.time > t_switch + 1e-9 {
             r.speed = 100.0;
         }
-        if c.update(r).is_some() && first.is_none() {
+        if c.update(r).unwrap().is_some() && first.is_none() {
             first = Some(r.time);
         }
     }
@@ -159,7 +159,7 @@ fn no_chatter_when_the_speed_wobbles_around_a_threshold() {
             energy: 0.0,
             distance: 0.0,
         };
-        if c.update(r).is_some() {
+        if c.update(r).unwrap().is_some() {
             switches += 1;
         }
     }
@@ -212,4 +212,32 @@ fn the_envelope_follows_the_phase_and_stays_continuous() {
     assert_eq!(e.value(t_coast), before.value(t_coast));
     assert_eq!(e.rate(t_coast), before.rate(t_coast));
     assert_eq!(e.value(t_coast + 0.05), 0.0);
+}
+
+#[test]
+fn a_threshold_above_the_terminal_speed_is_an_error_naming_it() {
+    // The plant levels off at U_T = 4 m/s; U_U = 4.5 is never reached.
+    let mut r = rule(SpeedEstimate::PeriodMean);
+    r.upper = 4.5;
+    let mut c = GaitController::new(r, 0.0).unwrap();
+    let mut u = 0.0;
+    let mut error = None;
+    for k in 0..=20_000 {
+        let t = k as f64 * 1e-3;
+        u += 1e-3 * (4.0 - u) / 0.2;
+        let reading = Reading {
+            time: t,
+            speed: u,
+            energy: 0.0,
+            distance: 0.0,
+        };
+        if let Err(e) = c.update(reading) {
+            error = Some((t, e.to_string()));
+            break;
+        }
+    }
+    let (t, message) = error.expect("the stalled burst is refused");
+    assert!(message.starts_with("gait.upper: 4.5"), "{message}");
+    // Levelled off: within 0.5 % per beat of U_T = 4, i.e. after several time constants, not before.
+    assert!(t > 0.5 && t < 3.0, "{t}");
 }
