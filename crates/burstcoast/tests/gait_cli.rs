@@ -494,3 +494,56 @@ fn an_optimum_on_the_top_of_the_grid_and_the_half_beat_is_flagged_in_the_table()
     );
     assert!(text.contains("half a tail beat"), "{text}");
 }
+
+#[test]
+fn swim_refuses_what_it_cannot_run_with_one_line_and_writes_nothing() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let shipped = root.join("data/2d-64");
+    let no_sweep = scratch("gait-swim-no-sweep");
+    std::fs::create_dir_all(&no_sweep).unwrap();
+    for file in [
+        "manifest.json",
+        "bursts.csv",
+        "coast.csv",
+        "glide_drag.csv",
+        "burst_series.csv",
+    ] {
+        std::fs::copy(shipped.join(file), no_sweep.join(file)).unwrap();
+    }
+    let shipped = shipped.to_str().expect("utf-8 path").to_string();
+    let no_sweep = no_sweep.to_str().expect("utf-8 path").to_string();
+    for (database, speeds, extra, expected) in [
+        (no_sweep.as_str(), "3", None, "holds no sweep.toml"),
+        (shipped.as_str(), "50", None, "--speeds:"),
+        (
+            shipped.as_str(),
+            "3",
+            Some("--bouts=0"),
+            "--bouts: 0 is not allowed",
+        ),
+        (
+            shipped.as_str(),
+            "-1",
+            None,
+            "--speeds: -1 is not a positive speed",
+        ),
+        (
+            shipped.as_str(),
+            "3",
+            Some("--jobs=0"),
+            "--jobs: 0 is not allowed",
+        ),
+    ] {
+        let out = scratch("gait-swim-refused");
+        let o = out.to_str().expect("utf-8 path");
+        let speeds = format!("--speeds={speeds}");
+        let mut args = vec!["gait", "swim", "--database", database, &speeds, "--out", o];
+        args.extend(extra);
+        let run = burstcoast(&args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+    }
+}

@@ -68,6 +68,8 @@ pub struct BoutRow {
     pub mean_speed: f64,
     /// Cost of transport E/(m g d).
     pub cot: f64,
+    /// Highest and lowest speed estimate (the mean over the last tail beat) in the bout, m/s.
+    pub estimate_range: [f64; 2],
 }
 
 /// The entry name of a target speed (L/s).
@@ -138,16 +140,19 @@ fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
             .position(|h| *h == name)
             .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", path.display())))
     };
-    let [start, end, tb, tc, u, cot] = [
+    let [start, end, tb, tc, u, cot, e_max, e_min] = [
         "start_s",
         "end_s",
         "t_burst_s",
         "t_coast_s",
         "mean_speed_m_s",
         "cost_of_transport",
+        "estimate_max_m_s",
+        "estimate_min_m_s",
     ]
     .map(col);
     let (start, end, tb, tc, u, cot) = (start?, end?, tb?, tc?, u?, cot?);
+    let (e_max, e_min) = (e_max?, e_min?);
     lines
         .enumerate()
         .map(|(k, line)| {
@@ -174,6 +179,7 @@ fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
                 t_coast: get(tc)?,
                 mean_speed: get(u)?,
                 cot: get(cot)?,
+                estimate_range: [get(e_max)?, get(e_min)?],
             })
         })
         .collect()
@@ -351,7 +357,9 @@ fn comparison(db: &Database, swum: &[Swum]) -> Value {
         .filter_map(|s| {
             let g = &s.assembled;
             let b = s.bouts.last()?;
-            let delta = 100.0 * (g.upper - g.lower) / b.mean_speed;
+            // The assembled gait's speed runs from U_L to U_U; the swum one's cycle-mean speed (the
+            // estimate) overshoots both, so its δ is taken from the range it actually covered.
+            let delta = 100.0 * (b.estimate_range[0] - b.estimate_range[1]) / b.mean_speed;
             Some(json!({
                 "target": s.target,
                 "f": g.frequency,
@@ -368,6 +376,8 @@ fn comparison(db: &Database, swum: &[Swum]) -> Value {
                     "delta": g.delta_percent,
                 },
                 "simulated": {
+                    "estimate_max": b.estimate_range[0] / length,
+                    "estimate_min": b.estimate_range[1] / length,
                     "mean_speed": b.mean_speed / length,
                     "cot": b.cot,
                     "t_burst": b.t_burst,
@@ -387,7 +397,7 @@ fn comparison(db: &Database, swum: &[Swum]) -> Value {
         .collect();
     json!({
         "database": db.name(),
-        "simulated_bout": "the last bout swum",
+        "simulated_bout": "the last bout swum; its delta from the range of the mean speed over the last tail beat",
         "speeds": rows,
     })
 }
