@@ -226,14 +226,56 @@ fn fig4_part(db: &Database, dir: Option<&Path>) -> Fig4Part {
 }
 
 /// Page sections in order: anchor and heading.
-const SECTIONS: [(&str, &str); 6] = [
+const SECTIONS: [(&str, &str); 7] = [
     ("database", "1. Database"),
     ("fig4", "2. Fig. 4 analogues: one burst and the coast"),
     ("fig5", "3. Fig. 5: fits of the bursts"),
     ("gaits", "4. Figs. 6–7: optimal gaits"),
     ("metabolic", "5. Metabolic cost and the optimal speed"),
-    ("provenance", "6. Provenance"),
+    (
+        "swum",
+        "6. The optimal gaits swum in the solver: the assembly error",
+    ),
+    ("provenance", "7. Provenance"),
 ];
+
+/// Where `gait swim` leaves its comparison for the report, inside the database folder.
+pub const GAIT_SWIM_DIR: &str = "gait-swim";
+
+/// The optimal gaits swum in the solver (`gait swim --out DATABASE/gait-swim`), when present.
+struct SwimPart {
+    /// comparison.json.
+    comparison: Value,
+    /// The velocity figures: file name and SVG text.
+    figures: Vec<(String, String)>,
+}
+
+/// Reads `dir`/gait-swim/comparison.json and its velocity figures, when the folder holds them.
+fn swim_part(dir: Option<&Path>) -> Result<Option<SwimPart>> {
+    let Some(folder) = dir.map(|d| d.join(GAIT_SWIM_DIR)) else {
+        return Ok(None);
+    };
+    let file = folder.join("comparison.json");
+    if !file.is_file() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&file).context(|| format!("cannot read {}", file.display()))?;
+    let comparison: Value = serde_json::from_str(&text)
+        .map_err(|e| ReportError::Data(format!("{}: {e}", file.display())))?;
+    let mut figures = Vec::new();
+    for row in comparison["speeds"].as_array().into_iter().flatten() {
+        let name = format!("velocity-speed-{}.svg", row["target"]);
+        let path = folder.join(&name);
+        if let Ok(svg) = std::fs::read_to_string(&path) {
+            figures.push((name, svg));
+        }
+    }
+    Ok(Some(SwimPart {
+        comparison,
+        figures,
+    }))
+}
 
 /// The metabolic part: the speed scan and its files, when the options were given.
 struct SpeedPart {
@@ -328,6 +370,7 @@ struct Report<'a> {
     fig4: Fig4Part,
     speed: Option<SpeedPart>,
     speed_step: f64,
+    swum: Option<SwimPart>,
 }
 
 /// Units of power, force and mass for the database's dimension.
@@ -773,9 +816,75 @@ impl Report<'_> {
         page.html += "</div>\n";
     }
 
-    /// Section 6: provenance and the commands that reproduce the page.
-    fn provenance_section(&self, page: &mut Page) {
+    /// Section 6: the optimal gaits swum closed loop beside the assembled ones, when `gait swim` left
+    /// its comparison in the database folder.
+    fn swum_section(&self, page: &mut Page) {
         page.section(5);
+        let Some(part) = &self.swum else {
+            page.note(&format!(
+                "Not present: run `burstcoast gait swim --database {0} --speeds 1,2,3,4,5 --out {0}/{GAIT_SWIM_DIR}` \
+                 to swim the optimal gaits in the solver and measure the assembly error.",
+                self.source
+            ));
+            return;
+        };
+        page.text(
+            "Each speed's optimal burst-and-coast gait swum in the solver, closed loop (burst until the mean \
+             speed over the last tail beat reaches U_U, straighten over half a beat and coast until it falls to \
+             U_L), with the database's own fish and numerics; the last bout swum beside the assembled gait. \
+             Relative differences are (simulated − assembled)/assembled.",
+        );
+        let quantities = [
+            ("mean_speed", "Ū L/s"),
+            ("cot", "CoT"),
+            ("t_burst", "t_B s"),
+            ("t_coast", "t_C s"),
+            ("delta", "δ %"),
+        ];
+        let mut header = vec![
+            "U target L/s".to_string(),
+            "f Hz".into(),
+            "A L".into(),
+            "bouts".into(),
+        ];
+        for (_, label) in quantities {
+            header.push(format!("{label}: assembled / swum (diff)"));
+        }
+        let rows: Vec<Vec<String>> = part.comparison["speeds"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .map(|r| {
+                let num = |v: &Value| v.as_f64().unwrap_or(f64::NAN);
+                let mut row = vec![
+                    sig(num(&r["target"]), 3),
+                    sig(num(&r["f"]), 3),
+                    sig(num(&r["A"]), 3),
+                    r["bouts"].to_string(),
+                ];
+                for (q, _) in quantities {
+                    row.push(format!(
+                        "{} / {} ({:+.1} %)",
+                        sig4(r["assembled"][q].as_f64()),
+                        sig4(r["simulated"][q].as_f64()),
+                        100.0 * num(&r["relative_difference"][q])
+                    ));
+                }
+                row
+            })
+            .collect();
+        let header: Vec<&str> = header.iter().map(String::as_str).collect();
+        page.html += &table(&header, &rows);
+        page.html += "<div class=\"panels\">\n";
+        for (name, svg) in &part.figures {
+            page.figure(&format!("{name} ({GAIT_SWIM_DIR}/{name}, .png)"), svg);
+        }
+        page.html += "</div>\n";
+    }
+
+    /// Section 7: provenance and the commands that reproduce the page.
+    fn provenance_section(&self, page: &mut Page) {
+        page.section(6);
         let m = &self.db.manifest;
         page.text(&format!(
             "Program: burstcoast {}. Database schema version {}. Produced by: {}.",
@@ -819,6 +928,7 @@ impl Report<'_> {
         self.fit_section(&mut page);
         self.gait_section(&mut page);
         self.metabolic_section(&mut page);
+        self.swum_section(&mut page);
         self.provenance_section(&mut page);
         page.html += "</section>\n</body>\n</html>\n";
         page.html
@@ -917,6 +1027,7 @@ impl Report<'_> {
                 Some(part) => json!({ "status": "computed", "speed": part.files.json }),
                 None => json!({ "status": "not_requested" }),
             },
+            "gait_swim": self.swum.as_ref().map(|p| &p.comparison),
             "commands": commands,
         })
     }
@@ -967,6 +1078,7 @@ pub fn run(args: &ReportArgs) -> Result<Said> {
         fig4: fig4_part(&db, dir),
         speed: speed_part(&db, args)?,
         speed_step: args.speed_step,
+        swum: swim_part(dir)?,
     };
     let html = report.html();
     let figures = html.matches("<figure>").count();
