@@ -70,6 +70,21 @@ pub struct BoutRow {
     pub cot: f64,
     /// Highest and lowest speed estimate (the mean over the last tail beat) in the bout, m/s.
     pub estimate_range: [f64; 2],
+    /// Distance swum, m.
+    pub distance: f64,
+    /// Mechanical energy spent, J (2D: J/m).
+    pub energy: f64,
+}
+
+/// The bouts compared with the assembled gait: every bout after the first (the first still carries
+/// the start from rest), or the only one.
+fn compared(bouts: &[BoutRow]) -> &[BoutRow] {
+    if bouts.len() > 1 { &bouts[1..] } else { bouts }
+}
+
+/// The mean of `f` over `bouts`.
+fn mean(bouts: &[BoutRow], f: impl Fn(&BoutRow) -> f64) -> f64 {
+    bouts.iter().map(f).sum::<f64>() / bouts.len() as f64
 }
 
 /// The entry name of a target speed (L/s).
@@ -140,7 +155,7 @@ fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
             .position(|h| *h == name)
             .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", path.display())))
     };
-    let [start, end, tb, tc, u, cot, e_max, e_min] = [
+    let [start, end, tb, tc, u, cot, e_max, e_min, dist, energy] = [
         "start_s",
         "end_s",
         "t_burst_s",
@@ -149,10 +164,12 @@ fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
         "cost_of_transport",
         "estimate_max_m_s",
         "estimate_min_m_s",
+        "distance_m",
+        "energy_J_m",
     ]
     .map(col);
     let (start, end, tb, tc, u, cot) = (start?, end?, tb?, tc?, u?, cot?);
-    let (e_max, e_min) = (e_max?, e_min?);
+    let (e_max, e_min, dist, energy) = (e_max?, e_min?, dist?, energy?);
     lines
         .enumerate()
         .map(|(k, line)| {
@@ -180,6 +197,8 @@ fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
                 mean_speed: get(u)?,
                 cot: get(cot)?,
                 estimate_range: [get(e_max)?, get(e_min)?],
+                distance: get(dist)?,
+                energy: get(energy)?,
             })
         })
         .collect()
@@ -354,13 +373,30 @@ fn comparison(db: &Database, swum: &[Swum]) -> Value {
     let length = db.fish().length_m;
     let rows: Vec<Value> = swum
         .iter()
-        .filter_map(|s| {
+        .filter(|s| !s.bouts.is_empty())
+        .map(|s| {
             let g = &s.assembled;
-            let b = s.bouts.last()?;
-            // The assembled gait's speed runs from U_L to U_U; the swum one's cycle-mean speed (the
+            let b = compared(&s.bouts);
+            let duration: f64 = b.iter().map(|b| b.end - b.start).sum();
+            let distance: f64 = b.iter().map(|b| b.distance).sum();
+            let energy: f64 = b.iter().map(|b| b.energy).sum();
+            let speed = distance / duration;
+            // The cost of the bouts together, E/(m g d) with the run's own weight m g.
+            let weight = b[0].energy / (b[0].cot * b[0].distance);
+            let cot = energy / (weight * distance);
+            let t_burst = mean(b, |b| b.t_burst);
+            let t_coast = mean(b, |b| b.t_coast);
+            // The assembled gait's speed runs from U_L to U_U; the swum one's tail-beat mean speed (the
             // estimate) overshoots both, so its δ is taken from the range it actually covered.
-            let delta = 100.0 * (b.estimate_range[0] - b.estimate_range[1]) / b.mean_speed;
-            Some(json!({
+            let e_max = mean(b, |b| b.estimate_range[0]);
+            let e_min = mean(b, |b| b.estimate_range[1]);
+            let delta = 100.0 * (e_max - e_min) / speed;
+            let cots: Vec<f64> = b.iter().map(|b| b.cot).collect();
+            let spread = [
+                cots.iter().copied().fold(f64::INFINITY, f64::min),
+                cots.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ];
+            json!({
                 "target": s.target,
                 "f": g.frequency,
                 "A": g.amplitude,
@@ -368,6 +404,7 @@ fn comparison(db: &Database, swum: &[Swum]) -> Value {
                 "upper": g.upper / length,
                 "lower": g.lower / length,
                 "bouts": s.bouts.len(),
+                "bouts_compared": b.len(),
                 "assembled": {
                     "mean_speed": g.mean_speed / length,
                     "cot": g.cot,
@@ -376,28 +413,29 @@ fn comparison(db: &Database, swum: &[Swum]) -> Value {
                     "delta": g.delta_percent,
                 },
                 "simulated": {
-                    "estimate_max": b.estimate_range[0] / length,
-                    "estimate_min": b.estimate_range[1] / length,
-                    "mean_speed": b.mean_speed / length,
-                    "cot": b.cot,
-                    "t_burst": b.t_burst,
-                    "t_coast": b.t_coast,
+                    "mean_speed": speed / length,
+                    "cot": cot,
+                    "cot_range": spread,
+                    "t_burst": t_burst,
+                    "t_coast": t_coast,
                     "delta": delta,
+                    "estimate_max": e_max / length,
+                    "estimate_min": e_min / length,
                 },
                 "relative_difference": {
-                    "mean_speed": relative(b.mean_speed, g.mean_speed),
-                    "cot": relative(b.cot, g.cot),
-                    "t_burst": relative(b.t_burst, g.t_burst),
-                    "t_coast": relative(b.t_coast, g.t_coast),
+                    "mean_speed": relative(speed, g.mean_speed),
+                    "cot": relative(cot, g.cot),
+                    "t_burst": relative(t_burst, g.t_burst),
+                    "t_coast": relative(t_coast, g.t_coast),
                     "delta": relative(delta, g.delta_percent),
                 },
                 "entry": s.dir.display().to_string(),
-            }))
+            })
         })
         .collect();
     json!({
         "database": db.name(),
-        "simulated_bout": "the last bout swum; its delta from the range of the mean speed over the last tail beat",
+        "simulated_bouts": "every bout after the first (or the only one): speed and cost of transport from their total distance, time and energy, durations and the estimate's range averaged; delta from that range",
         "speeds": rows,
     })
 }
