@@ -98,6 +98,13 @@ class Optimization:
         self.continuous = columns(s["continuous"] for s in speeds)
         self.worst = columns(s["worst"] for s in speeds)
 
+    def __repr__(self) -> str:
+        return (
+            f"Optimization(database={self.data['database']!r}, target={self.target.tolist()} L/s, "
+            f"burst_coast cot={self.burst_coast['cot'].round(5).tolist()}, "
+            f"continuous cot={self.continuous['cot'].round(5).tolist()})"
+        )
+
     def dataframe(self):
         """One row per target speed: ``target``, then ``bc_*``, ``cont_*`` and ``worst_*`` columns."""
         table: Dict[str, Any] = {"target": self.target}
@@ -157,6 +164,12 @@ class Continuous:
         self.target = np.array([s["target"] for s in speeds], dtype=float)
         gaits = columns(s["continuous"] for s in speeds)
         self.f, self.A, self.cot = gaits["f"], gaits["A"], gaits["cot"]
+
+    def __repr__(self) -> str:
+        return (
+            f"Continuous(database={self.data['database']!r}, target={self.target.tolist()} L/s, "
+            f"f={self.f.round(3).tolist()} Hz, A={self.A.round(4).tolist()} L, cot={self.cot.round(5).tolist()})"
+        )
 
     def dataframe(self):
         """One row per target speed: target, f, A, cot."""
