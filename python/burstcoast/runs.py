@@ -29,8 +29,8 @@ _LAYOUTS = {
 @dataclass
 class RunData:
     """What a run wrote: ``kind`` (``flow``, ``swim`` or ``tow-sweep``), ``summary`` (the content
-    of summary.json, or glide_fit.json for a tow sweep), and ``columns``, one NumPy array per column
-    of its series (forces.csv, samples.csv or glide.csv). Column names carry their SI units as the
+    of summary.json, or glide_fit.json for a tow sweep), ``columns``, one NumPy array per column
+    of its series (forces.csv, samples.csv or glide.csv), and ``bouts`` for a closed-loop gait. Column names carry their SI units as the
     files do (``time_s``, ``speed_m_s``, ``b0_fx_N_per_m``, ...); ``comment`` is the series file's
     leading ``#`` line, if any."""
 
@@ -39,6 +39,9 @@ class RunData:
     summary: Dict[str, Any]
     columns: Dict[str, np.ndarray]
     comment: Optional[str] = None
+    #: A closed-loop gait run's ``bouts.csv`` (one array per column: times s, speeds m/s, energies
+    #: J or J/m, cost of transport), or ``None``.
+    bouts: Optional[Dict[str, np.ndarray]] = None
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.columns[name]
@@ -64,7 +67,8 @@ def load_run(out: PathLike) -> RunData:
     except ValueError as e:
         raise DataError(f"{summary}: not JSON: {e}") from None
     comment, table = _read_series(series)
-    return RunData(root, kind, summary_data, table, comment)
+    bouts = _read_series(root / "bouts.csv")[1] if (root / "bouts.csv").is_file() else None
+    return RunData(root, kind, summary_data, table, comment, bouts)
 
 
 def _read_series(path: pathlib.Path):

@@ -172,3 +172,21 @@ def test_a_different_case_in_the_folder_is_refused(tmp_path):
 def test_load_run_of_a_folder_without_a_run():
     with pytest.raises(bc.DataError, match="holds no finished run"):
         bc.load_run("/nonexistent/run")
+
+
+def test_a_gait_run_loads_its_bouts(cli, root, tmp_path):
+    case = {
+        "fish": {"length": 0.02},
+        "kinematics": {"frequency": 10.0, "alpha": 0.11},
+        "window": {"cells_per_length": 50, "ahead": 0.5, "behind": 1.5, "half_height": 0.75},
+        "run": {"duration": 4.0, "checkpoint_interval": 0.1, "picture_interval": 0.05},
+        "gait": {"upper": 0.016, "lower": 0.012, "bouts": 1},
+    }
+    result = bc.run(case, tmp_path / "py")
+    assert result.bouts is not None and len(result.bouts["bout"]) == 1
+    assert result.summary["gait"]["bouts_swum"] == 1
+    b = {k: v[0] for k, v in result.bouts.items()}
+    assert b["start_s"] < b["coast_start_s"] < b["end_s"]
+    assert b["estimate_max_m_s"] >= 0.016 and b["estimate_min_m_s"] <= 0.012
+    cli("run", tmp_path / "py" / "case.toml", "--out", tmp_path / "cli")
+    assert (tmp_path / "py" / "bouts.csv").read_bytes() == (tmp_path / "cli" / "bouts.csv").read_bytes()
