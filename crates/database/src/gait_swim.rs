@@ -143,65 +143,86 @@ fn gait_case(sweep: &Sweep, db: &Database, g: &Gait, alpha: f64, bouts: usize) -
     Ok(case)
 }
 
-/// Reads an entry's `bouts.csv`.
-fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
+/// The named columns of a CSV file (after its `#` lines), one array of values per row in the order
+/// of `names`.
+fn read_columns<const N: usize>(path: &Path, names: [&str; N]) -> Result<Vec<[f64; N]>> {
     let text =
         std::fs::read_to_string(path).context(|| format!("{}: cannot read", path.display()))?;
-    let mut lines = text.lines();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
     let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| {
-        header
+    let mut index = [0; N];
+    for (i, name) in index.iter_mut().zip(names) {
+        *i = header
             .iter()
             .position(|h| *h == name)
-            .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", path.display())))
-    };
-    let [start, end, tb, tc, u, cot, e_max, e_min, dist, energy] = [
-        "start_s",
-        "end_s",
-        "t_burst_s",
-        "t_coast_s",
-        "mean_speed_m_s",
-        "cost_of_transport",
-        "estimate_max_m_s",
-        "estimate_min_m_s",
-        "distance_m",
-        "energy_J_m",
-    ]
-    .map(col);
-    let (start, end, tb, tc, u, cot) = (start?, end?, tb?, tc?, u?, cot?);
-    let (e_max, e_min, dist, energy) = (e_max?, e_min?, dist?, energy?);
+            .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", path.display())))?;
+    }
     lines
         .enumerate()
         .map(|(k, line)| {
-            let v: Vec<f64> = line
-                .split(',')
-                .map(str::parse)
-                .collect::<std::result::Result<_, _>>()
-                .map_err(|e| {
-                    DatabaseError::Data(format!("{} line {}: {e}", path.display(), k + 2))
-                })?;
-            let get = |i: usize| {
-                v.get(i).copied().ok_or_else(|| {
+            let fields: Vec<&str> = line.split(',').collect();
+            let mut row = [0.0; N];
+            for (v, &i) in row.iter_mut().zip(&index) {
+                *v = fields.get(i).and_then(|f| f.parse().ok()).ok_or_else(|| {
                     DatabaseError::Data(format!(
-                        "{} line {}: too few fields",
+                        "{} line {}: column {} is not a number",
                         path.display(),
-                        k + 2
+                        k + 2,
+                        header[i]
                     ))
-                })
-            };
-            Ok(BoutRow {
-                start: get(start)?,
-                end: get(end)?,
-                t_burst: get(tb)?,
-                t_coast: get(tc)?,
-                mean_speed: get(u)?,
-                cot: get(cot)?,
-                estimate_range: [get(e_max)?, get(e_min)?],
-                distance: get(dist)?,
-                energy: get(energy)?,
-            })
+                })?;
+            }
+            Ok(row)
         })
         .collect()
+}
+
+/// Reads an entry's `bouts.csv`.
+fn read_bouts(path: &Path) -> Result<Vec<BoutRow>> {
+    let rows = read_columns(
+        path,
+        [
+            "start_s",
+            "end_s",
+            "t_burst_s",
+            "t_coast_s",
+            "mean_speed_m_s",
+            "cost_of_transport",
+            "estimate_max_m_s",
+            "estimate_min_m_s",
+            "distance_m",
+            "energy_J_m",
+        ],
+    )?;
+    Ok(rows
+        .into_iter()
+        .map(
+            |[
+                start,
+                end,
+                t_burst,
+                t_coast,
+                mean_speed,
+                cot,
+                e_max,
+                e_min,
+                distance,
+                energy,
+            ]| {
+                BoutRow {
+                    start,
+                    end,
+                    t_burst,
+                    t_coast,
+                    mean_speed,
+                    cot,
+                    estimate_range: [e_max, e_min],
+                    distance,
+                    energy,
+                }
+            },
+        )
+        .collect())
 }
 
 /// Runs one speed's entry (or finds it done); returns whether it finished.
@@ -482,35 +503,16 @@ fn velocity_figure(db: &Database, s: &Swum) -> Result<Figure> {
         (Some(a), Some(b)) => (a.start, b.end),
         _ => (0.0, 0.0),
     };
-    let samples = s.dir.join("samples.csv");
-    let text = std::fs::read_to_string(&samples)
-        .context(|| format!("{}: cannot read", samples.display()))?;
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", samples.display())))
-    };
-    let (t, u, uf) = (
-        col("time_s")?,
-        col("speed_m_s")?,
-        col("speed_filtered_m_s")?,
-    );
-    let mut raw = Vec::new();
-    let mut filtered = Vec::new();
-    for line in lines {
-        let v: Vec<&str> = line.split(',').collect();
-        let num = |i: usize| v.get(i).and_then(|x| x.parse::<f64>().ok());
-        if let (Some(time), Some(speed), Some(smooth)) = (num(t), num(u), num(uf))
-            && time >= from
-            && time <= to
-        {
-            raw.push((time - from, speed / length));
-            filtered.push((time - from, smooth / length));
-        }
-    }
+    let samples = read_columns(
+        &s.dir.join("samples.csv"),
+        ["time_s", "speed_m_s", "speed_filtered_m_s"],
+    )?;
+    let window = samples.iter().filter(|[t, ..]| *t >= from && *t <= to);
+    let raw = window
+        .clone()
+        .map(|[t, u, _]| (t - from, u / length))
+        .collect();
+    let filtered = window.map(|[t, _, uf]| (t - from, uf / length)).collect();
     let burst = db.burst(g.frequency, g.amplitude)?;
     let assembled = gait::time_series(g, &burst, db.coast(), s.bouts.len(), 100)
         .iter()

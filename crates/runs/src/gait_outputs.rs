@@ -3,7 +3,7 @@
 
 use serde_json::{Value, json};
 use swimmer::series::GRAVITY;
-use swimmer::{Bout, GaitController, Reading, Sample, SpeedEstimate};
+use swimmer::{Bout, Ended, GaitController, Reading, Sample, SpeedEstimate};
 
 /// What the controller reads of a sample.
 pub fn reading(s: &Sample) -> Reading {
@@ -89,10 +89,6 @@ fn bout_json(b: &Bout, c: &GaitController, mass: f64, length: f64) -> Value {
 /// and the last bout (the repeated one when the bouts repeat).
 pub fn summary(c: &GaitController, mass: f64, length: f64) -> Value {
     let rule = c.rule();
-    let repeated = match (rule.repeat_tolerance, c.bouts()) {
-        (Some(tol), [.., a, b]) => ((b.mean_speed() - a.mean_speed()) / b.mean_speed()).abs() < tol,
-        _ => false,
-    };
     let (estimate, time_constant) = match rule.estimate {
         SpeedEstimate::PeriodMean => ("period-mean", None),
         SpeedEstimate::LowPass { tau } => ("low-pass", Some(tau)),
@@ -105,7 +101,11 @@ pub fn summary(c: &GaitController, mass: f64, length: f64) -> Value {
         "time_constant_s": time_constant,
         "bouts_asked": rule.bouts,
         "bouts_swum": c.bouts().len(),
-        "ended": if repeated { "repeated" } else if c.done() { "bouts" } else { "duration" },
+        "ended": match c.ended() {
+            Some(Ended::Repeated) => "repeated",
+            Some(Ended::Bouts) => "bouts",
+            None => "duration",
+        },
         "last_bout": c.bouts().last().map(|b| bout_json(b, c, mass, length)),
     })
 }

@@ -160,6 +160,15 @@ impl Bout {
     }
 }
 
+/// Why a gait ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Ended {
+    /// It swam the bouts asked for.
+    Bouts,
+    /// A bout's mean speed was within the repeat tolerance of the previous one's.
+    Repeated,
+}
+
 /// A sample the controller reads: time (s), speed (m/s), the run's energy so far (J or J/m) and
 /// distance so far (m).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -192,7 +201,7 @@ pub struct GaitController {
     /// Ranges of the current bout: [estimate max, estimate min, speed max, speed min].
     ranges: [f64; 4],
     bouts: Vec<Bout>,
-    done: bool,
+    ended: Option<Ended>,
     /// The estimate at the last whole tail beat of the current burst: (time s, estimate m/s).
     beat: Option<(f64, f64)>,
 }
@@ -220,7 +229,7 @@ impl GaitController {
                 f64::INFINITY,
             ],
             bouts: Vec::new(),
-            done: false,
+            ended: None,
             beat: None,
         })
     }
@@ -247,7 +256,12 @@ impl GaitController {
 
     /// Whether the gait has swum its bouts (or they repeat): the run should end.
     pub fn done(&self) -> bool {
-        self.done
+        self.ended.is_some()
+    }
+
+    /// Why the gait ended, once it has.
+    pub fn ended(&self) -> Option<Ended> {
+        self.ended
     }
 
     /// The undulation's envelope for the current phase.
@@ -281,7 +295,7 @@ impl GaitController {
             self.ranges[2].max(u),
             self.ranges[3].min(u),
         ];
-        if self.done {
+        if self.done() {
             return Ok(None);
         }
         let ramp = self.rule.ramp;
@@ -304,7 +318,7 @@ impl GaitController {
                     self.phase = Phase::Burst { start: r.time };
                     self.bout_start = Some(r);
                     self.ranges = [e, e, u, u];
-                    return Ok((!self.done).then(|| self.envelope()));
+                    return Ok((!self.done()).then(|| self.envelope()));
                 }
             }
         }
@@ -361,7 +375,13 @@ impl GaitController {
             }
             _ => false,
         };
-        self.done = repeated || self.bouts.len() >= self.rule.bouts;
+        self.ended = if repeated {
+            Some(Ended::Repeated)
+        } else if self.bouts.len() >= self.rule.bouts {
+            Some(Ended::Bouts)
+        } else {
+            None
+        };
     }
 
     /// The estimate after reading `r`.

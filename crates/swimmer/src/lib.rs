@@ -14,7 +14,7 @@ mod quadrature;
 pub mod series;
 pub mod swim;
 
-pub use controller::{Bout, GaitController, GaitRule, Phase, Reading, SpeedEstimate};
+pub use controller::{Bout, Ended, GaitController, GaitRule, Phase, Reading, SpeedEstimate};
 pub use error::SwimmerError;
 pub use fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
 pub use kinematics::{Envelope, Midline, MidlinePoint, Undulation};
