@@ -40,6 +40,36 @@ pub trait Body<const D: usize>: Send + Sync {
         let m = n.iter().map(|v| v * v).sum::<f64>().sqrt();
         if m > 0.0 { n.map(|v| v / m) } else { n }
     }
+    /// Hessian `∂²d/∂x_a∂x_b` of the signed distance at `x` (1/length), by central differences of
+    /// step `h` unless the shape knows better. For an exact distance its eigenvalues across the
+    /// normal are the principal curvatures of the level set through `x`, positive where the body is
+    /// convex; the surface elements take the area of offset surfaces from it
+    /// ([`crate::forces::surface_elements`]). The step `h` (the cell size) smooths the kinks a
+    /// polygonal or meshed surface leaves in its distance.
+    fn distance_hessian(&self, x: [f64; D], t: f64, h: f64) -> [[f64; D]; D] {
+        let at = |shift: &[(usize, f64)]| {
+            let mut y = x;
+            for &(d, s) in shift {
+                y[d] += s * h;
+            }
+            self.distance(y, t)
+        };
+        let centre = self.distance(x, t);
+        let mut hess = [[0.0; D]; D];
+        for a in 0..D {
+            hess[a][a] = (at(&[(a, 1.0)]) - 2.0 * centre + at(&[(a, -1.0)])) / (h * h);
+            for b in 0..a {
+                let v = (at(&[(a, 1.0), (b, 1.0)])
+                    - at(&[(a, 1.0), (b, -1.0)])
+                    - at(&[(a, -1.0), (b, 1.0)])
+                    + at(&[(a, -1.0), (b, -1.0)]))
+                    / (4.0 * h * h);
+                hess[a][b] = v;
+                hess[b][a] = v;
+            }
+        }
+        hess
+    }
 }
 
 /// Prescribed rigid translation of a body's reference point.
@@ -146,6 +176,19 @@ impl<const D: usize> Body<D> for Ball<D> {
         let m = r.iter().map(|v| v * v).sum::<f64>().sqrt();
         if m > 0.0 { r.map(|v| v / m) } else { r }
     }
+
+    /// Exact: `(I − r̂ r̂ᵀ)/r` at distance `r` from the centre (zero at the centre itself).
+    fn distance_hessian(&self, x: [f64; D], t: f64, _h: f64) -> [[f64; D]; D] {
+        let c = self.centre_at(t);
+        let r: [f64; D] = std::array::from_fn(|d| x[d] - c[d]);
+        let m = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if m == 0.0 {
+            return [[0.0; D]; D];
+        }
+        std::array::from_fn(|a| {
+            std::array::from_fn(|b| (if a == b { 1.0 } else { 0.0 } - r[a] * r[b] / (m * m)) / m)
+        })
+    }
 }
 
 /// Zeroth BDIM moment: the fluid fraction of a face at signed distance `d` for kernel half-width `eps`.
@@ -192,6 +235,50 @@ mod tests {
             * eps
             / n as f64;
         assert!((s - 1.0).abs() < 1e-6);
+    }
+
+    /// A ball that answers only the required methods, so the trait's defaults are used.
+    struct Plain(Ball<3>);
+
+    impl Body<3> for Plain {
+        fn distance(&self, x: [f64; 3], t: f64) -> f64 {
+            self.0.distance(x, t)
+        }
+        fn velocity(&self, x: [f64; 3], t: f64) -> [f64; 3] {
+            self.0.velocity(x, t)
+        }
+        fn bounds(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+            self.0.bounds(t)
+        }
+    }
+
+    #[test]
+    fn the_difference_hessian_of_a_sphere_is_its_exact_one() {
+        let ball = Ball::<3> {
+            centre: [0.1, -0.2, 0.3],
+            radius: 0.5,
+            motion: Translation::Fixed,
+        };
+        let h = 0.05;
+        for x in [[0.7, -0.2, 0.3], [0.5, 0.2, 0.6], [-0.2, -0.5, -0.1]] {
+            let exact = ball.distance_hessian(x, 0.0, h);
+            let differences = Plain(ball).distance_hessian(x, 0.0, h);
+            let r = ball.distance(x, 0.0) + ball.radius;
+            // Curvature of the level set through x in both directions across the normal.
+            let trace: f64 = (0..3).map(|a| exact[a][a]).sum();
+            assert!((trace - 2.0 / r).abs() < 1e-12, "trace {trace} at r = {r}");
+            for a in 0..3 {
+                for b in 0..3 {
+                    let e = (differences[a][b] - exact[a][b]).abs();
+                    assert!(
+                        e < 5e-3 / r,
+                        "{a}{b}: {} vs {}",
+                        differences[a][b],
+                        exact[a][b]
+                    );
+                }
+            }
+        }
     }
 
     #[test]
