@@ -2,20 +2,27 @@
 
 use crate::grid::{GHOST, Grid};
 
-/// Interpolates a field stored with a per-direction offset (`shift[d] = 0.5` for cell centres along
-/// `d`, 0 for faces normal to `d`) at point `x`, clamped to the stored range.
-fn multilinear<const D: usize>(grid: &Grid<D>, f: &[f64], shift: [f64; D], x: [f64; D]) -> f64 {
+/// Calls `f(flat index, weight)` for the `2^D` stored points around `x` of a field stored with a
+/// per-direction offset (`shift[d] = 0.5` for cell centres along `d`, 0 for faces normal to `d`),
+/// with multilinear weights; the lower corner is clamped to padded indices `[margin,
+/// padded − 2 − margin]` so that a stencil reaching `margin` points further stays in the array.
+fn corners<const D: usize>(
+    grid: &Grid<D>,
+    shift: [f64; D],
+    margin: usize,
+    x: [f64; D],
+    mut f: impl FnMut(usize, f64),
+) {
     let mut base = [0usize; D];
     let mut t = [0.0; D];
     for d in 0..D {
         let s = (x[d] - grid.origin[d]) / grid.h - shift[d] + GHOST as f64;
-        let s = s.clamp(0.0, (grid.padded[d] - 2) as f64);
+        let s = s.clamp(margin as f64, (grid.padded[d] - 2 - margin) as f64);
         let b = s.floor();
         base[d] = b as usize;
         t[d] = s - b;
     }
     let i0 = grid.flat(base);
-    let mut v = 0.0;
     for corner in 0..(1usize << D) {
         let mut w = 1.0;
         let mut i = i0;
@@ -27,8 +34,15 @@ fn multilinear<const D: usize>(grid: &Grid<D>, f: &[f64], shift: [f64; D], x: [f
                 w *= 1.0 - t[d];
             }
         }
-        v += w * f[i];
+        f(i, w);
     }
+}
+
+/// Interpolates a field stored with a per-direction offset (see [`corners`]) at point `x`, clamped
+/// to the stored range.
+fn multilinear<const D: usize>(grid: &Grid<D>, f: &[f64], shift: [f64; D], x: [f64; D]) -> f64 {
+    let mut v = 0.0;
+    corners(grid, shift, 0, x, |i, w| v += w * f[i]);
     v
 }
 
@@ -43,6 +57,39 @@ pub fn velocity<const D: usize>(grid: &Grid<D>, u: &[Vec<f64>; D], x: [f64; D]) 
         let shift = std::array::from_fn(|d| if d == a { 0.0 } else { 0.5 });
         multilinear(grid, &u[a], shift, x)
     })
+}
+
+/// Gradient of a cell-centred scalar (e.g. pressure) at `x`: central differences at the cell centres,
+/// interpolated multilinearly (exact for linear fields).
+pub fn scalar_gradient<const D: usize>(grid: &Grid<D>, f: &[f64], x: [f64; D]) -> [f64; D] {
+    let mut g = [0.0; D];
+    corners(grid, [0.5; D], 1, x, |i, w| {
+        for b in 0..D {
+            let s = grid.stride[b];
+            g[b] += w * (f[i + s] - f[i - s]) / (2.0 * grid.h);
+        }
+    });
+    g
+}
+
+/// Velocity gradient `g[a][b] = ∂u_a/∂x_b` (1/time) at `x`: the cell-centred gradients of
+/// [`crate::forces::velocity_gradient`] interpolated multilinearly (second order for smooth flow,
+/// exact for velocity fields linear in `x`).
+pub fn velocity_gradient<const D: usize>(
+    grid: &Grid<D>,
+    u: &[Vec<f64>; D],
+    x: [f64; D],
+) -> [[f64; D]; D] {
+    let mut g = [[0.0; D]; D];
+    corners(grid, [0.5; D], 1, x, |i, w| {
+        let c = crate::forces::velocity_gradient(grid, u, i);
+        for a in 0..D {
+            for b in 0..D {
+                g[a][b] += w * c[a][b];
+            }
+        }
+    });
+    g
 }
 
 #[cfg(test)]
@@ -67,6 +114,19 @@ mod tests {
         let v = velocity(&g, &u, x);
         for (a, va) in v.iter().enumerate() {
             assert!((va - lin(x) * (a as f64 + 1.0)).abs() < 1e-12);
+        }
+        // ∂u_a/∂x_b = (a + 1) ∂lin/∂x_b.
+        let slope = [2.0, -3.0, 0.5];
+        let gp = scalar_gradient(&g, &p, x);
+        for b in 0..3 {
+            assert!((gp[b] - slope[b]).abs() < 1e-12, "∂p/∂x_{b} = {}", gp[b]);
+        }
+        let grad = velocity_gradient(&g, &u, x);
+        for a in 0..3 {
+            for b in 0..3 {
+                let e = grad[a][b] - slope[b] * (a as f64 + 1.0);
+                assert!(e.abs() < 1e-12, "∂u_{a}/∂x_{b} off by {e}");
+            }
         }
     }
 }
