@@ -1,11 +1,10 @@
-//! Forces on immersed bodies: surface-stress integrals element by element, and an independent
+//! Forces on immersed bodies: surface-element forces element by element, and an independent
 //! control-volume momentum balance.
 //!
-//! Surface elements are the cells whose centre lies within the BDIM band `|d| < ε`; each carries the
-//! area weight `δ_ε(d) h^D` (the smoothed surface delta times the cell volume), the outward normal
-//! `n = ∇d`, and the wall traction `t = −p n + τ n` sampled just outside the band (see
-//! [`surface_elements`]). Summing the elements gives the force; splitting them by the sign of a
-//! component gives thrust and drag.
+//! Surface elements are the cells whose centre lies within the BDIM band `|d| < ε`; each stands for
+//! a patch of the wall, and its force is the momentum flux through the matching patch of the band's
+//! outer edge, the offset surface `d = ε + h/2` (see [`surface_elements`]). Summing the elements gives the
+//! force; splitting them by the sign of a component gives thrust and drag.
 
 use crate::body::surface_delta;
 use crate::grid::{GHOST, Grid};
@@ -15,17 +14,31 @@ use crate::simulation::Simulation;
 /// One surface element of a body (all in the solver's units; stresses include the density).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceElement<const D: usize> {
-    /// Position of the element (the cell centre projected onto the surface).
+    /// The wall point the element stands for (the cell centre projected onto the surface), length
+    /// units.
+    pub wall: [f64; D],
+    /// Where the element's force is taken: the wall point moved out along the normal to the band's
+    /// outer edge, `wall + (ε + h/2) n` (length units; see [`surface_elements`]). Moments are taken
+    /// with this point as the lever.
     pub position: [f64; D],
     /// Outward unit normal.
     pub normal: [f64; D],
-    /// Area weight (length^(D−1)).
+    /// The element's share of the wall's area (length^(D−1); per unit depth in 2D).
     pub area: f64,
-    /// Pressure force on the element, `−p n dS` (force units).
+    /// Its share of the area of the band's outer edge, through which its force passes: `area`
+    /// times the offset surface's Jacobian, `(1 + eκ)` in 2D, `(1 + eκ₁)(1 + eκ₂)` in 3D, for the
+    /// edge's distance `e = ε + h/2` from the wall.
+    pub edge_area: f64,
+    /// Pressure part of the force (force units): `−p n` and the normal part of the convective
+    /// momentum flux through the edge patch, plus the tangential pressure gradient's force on the
+    /// shell between wall and edge (see [`EdgeFlux::forces`]).
     pub pressure: [f64; D],
-    /// Viscous force on the element, `μ(∇u + ∇uᵀ) n dS` (force units).
+    /// Viscous part of the force (force units): `μ(∇u + ∇uᵀ)·n` and the tangential part of the
+    /// convective momentum flux through the edge patch, less the tangential pressure gradient's
+    /// force on the shell, which the wall takes up as shear.
     pub viscous: [f64; D],
-    /// Body velocity at the element.
+    /// Body velocity at [`SurfaceElement::position`] (its rigid motion plus its deformation, as the
+    /// body continues it off the wall): for a rigid body `Σ f·V = F·U + M·Ω` exactly.
     pub velocity: [f64; D],
 }
 
@@ -83,16 +96,53 @@ pub fn velocity_gradient<const D: usize>(
 
 /// The surface elements of body `k` in the current flow of `sim`.
 ///
-/// Each cell centre `x` in the band `|d| < ε` stands for the surface patch around its projection
-/// `x_s = x − d n`, with area `δ_ε(d) h^D`. The traction there is sampled outside the smeared
-/// interface, at `x_s + ε n` and `x_s + 2ε n`: the wall pressure by linear extrapolation of those two
-/// samples, and the viscous traction from the full rate of strain, `μ(∇u + ∇uᵀ)·n` (see
-/// [`wall_viscous_traction`]).
+/// Each cell centre `x` in the band `|d| < ε` stands for the patch of wall around its projection
+/// `x_s = x − d n`. The solver applies the body's force to the fluid throughout the band, so the
+/// stress at the wall misses the part applied between the wall and the band's edge; what crosses
+/// the band's outer edge is all of it. The element's force is therefore the full momentum flux
+/// through the matching patch of that edge, at `x_e = x_s + e n`:
+///
+/// `f = (−p n + τ·n − ρ w (w·n)) A_e`, `τ = μ(∇u + ∇uᵀ)`, `w = u − V(x_e)`,
+///
+/// with `p`, `u` and `∇u` interpolated at `x_e`, `V` the body's velocity field there and `A_e`
+/// (`edge_area`) the area of the edge patch. The edge lies at `e = ε + h/2`, the band's edge as the
+/// cell-centred fields see it: the blend changes the faces with `d < ε`, and a pressure or a
+/// cell-centred velocity gradient at a centre nearer than `ε + h/2` is formed from such faces.
+/// (At `e = ε` with ε = h a sphere's drag comes out 3–4 % below the control volume's, against
+/// ±0.4 % at `ε + h/2` from D = 12 cells on; docs/VALIDATION.md.)
+///
+/// For the fluid between the wall `S` and the edge `S_e`, moving with the body, momentum
+/// conservation gives the force on the body exactly as
+/// `F = ∮_{S_e} (σ·n − ρ u (u − v_e)·n) dS − d/dt ∫ ρ u dV`, where `v_e` is the velocity of the
+/// edge surface; its normal part is the wall's, `v_e·n = V(x_s)·n` (`d` keeps its value along a
+/// normal), which is `V(x_e)·n` for any rigid motion. The elements use the momentum relative to
+/// the body, `ρ w`, for `ρ u`: the same total for a body in rigid translation (`∮ w·n = 0` when the
+/// shell keeps its volume) and, per element, independent of the frame. What is left out is the
+/// fluid momentum in the shell between wall and edge: its rate of change (zero in steady flow, and
+/// zero for the potential dipole around an accelerating circle or sphere, whose momentum in any
+/// concentric shell vanishes), and, for a rotating body, the Coriolis force `ρ Ω × ∫ w dV` on the
+/// shell's relative momentum. When viscous layers much thicker than `e` carry the shell along with
+/// an accelerating body, the omitted part tends to the shell's mass times the acceleration.
+///
+/// The element is the cell's patch of the level set `d(x)`, area `δ_ε(d) hᴰ`, carried along the
+/// normals to the wall and to the edge: areas scale by `det(I + s S)` over a normal distance `s`,
+/// with `S` the Hessian of the distance across the normal (the level set's shape operator, from
+/// [`crate::body::Body::distance_hessian`]), `s = −d` to the wall and `s = e − d` to the edge. For
+/// a sphere of radius R the edge patches add up to `(1 + e/R)²` times the wall area, `(1 + e/R)` in
+/// 2D.
+///
+/// The split into pressure and viscous parts follows the wall's, carried across the shell
+/// ([`EdgeFlux::forces`]): the pressure part is `−p n` and the normal part of `−ρ w (w·n)` on the
+/// edge patch, the viscous part `τ·n` and the tangential part of `−ρ w (w·n)` (the momentum the
+/// boundary layer exchanges across the edge); the tangential pressure gradient's force on the
+/// shell, which the wall takes up as shear, is moved from the first to the second. The two add up
+/// to the flux through the edge patch.
 pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<SurfaceElement<D>> {
     let body = sim.bodies()[k].as_ref();
     let g = sim.grid();
     let s = sim.settings();
     let eps = s.kernel_width * g.h;
+    let offset = eps + 0.5 * g.h;
     let t = sim.time();
     let (blo, bhi) = body.bounds(t);
     let (mut lo, mut hi) = g.interior();
@@ -104,90 +154,134 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     }
     let u = sim.velocity();
     let p = sim.pressure();
-    let mu = s.nu * s.density;
+    let (rho, mu) = (s.density, s.nu * s.density);
     let dv = g.cell_volume();
     let mut out = Vec::new();
     g.for_range(lo, hi, |_, idx| {
         let x = g.centre(idx);
         let d = body.distance(x, t);
-        let w = surface_delta(d, eps);
-        if w == 0.0 {
+        let weight = surface_delta(d, eps);
+        if weight == 0.0 {
             return;
         }
         let n = body.normal(x, t, g.h);
-        let area = w * dv;
-        let at = |k: f64| -> [f64; D] { std::array::from_fn(|c| x[c] + (k * eps - d) * n[c]) };
-        let xs = at(0.0);
-        let (x1, x2) = (at(1.0), at(2.0));
-        let p_wall = 2.0 * interpolate::scalar(g, p, x1) - interpolate::scalar(g, p, x2);
-        let body_velocity = |y: [f64; D]| sim.body_velocity(k, y);
-        let relative = |y: [f64; D]| -> [f64; D] {
-            let (uf, vb) = (interpolate::velocity(g, u, y), body_velocity(y));
-            std::array::from_fn(|a| uf[a] - vb[a])
+        let shape = across_normal(body.distance_hessian(x, t, g.h), n);
+        let level_area = weight * dv;
+        let along = |s: f64| -> [f64; D] { std::array::from_fn(|c| x[c] + s * n[c]) };
+        let edge = along(offset - d);
+        let velocity = sim.body_velocity(k, edge);
+        let uf = interpolate::velocity(g, u, edge);
+        let flux = EdgeFlux {
+            normal: n,
+            pressure: rho * interpolate::scalar(g, p, edge),
+            pressure_gradient: interpolate::scalar_gradient(g, p, edge).map(|c| rho * c),
+            gradient: interpolate::velocity_gradient(g, u, edge),
+            relative: std::array::from_fn(|a| uf[a] - velocity[a]),
         };
-        let traction = wall_viscous_traction(
-            n,
-            eps,
-            [relative(x1), relative(x2)],
-            velocity_gradient_of(&body_velocity, xs, 0.25 * g.h),
-        );
+        let area = level_area * offset_jacobian(shape, -d);
+        let edge_area = level_area * offset_jacobian(shape, offset - d);
+        // The shell between the wall patch and the edge patch, by the trapezoid rule across it.
+        let shell = 0.5 * offset * (area + edge_area);
+        let (pressure, viscous) = flux.forces(rho, mu, edge_area, shell);
         out.push(SurfaceElement {
-            position: xs,
+            wall: along(-d),
+            position: edge,
             normal: n,
             area,
-            pressure: n.map(|c| -s.density * p_wall * c * area),
-            viscous: traction.map(|c| mu * c * area),
-            velocity: body_velocity(xs),
+            edge_area,
+            pressure,
+            viscous,
+            velocity,
         });
     });
     out
 }
 
-/// The rate-of-strain traction `(∇u + ∇uᵀ)·n` at a no-slip wall (1/time; times μ it is the viscous
-/// stress), from the velocity relative to the body `w = u − V` sampled at distances `ε` and `2ε`
-/// along the outward normal `n`, and the gradient `∂V_a/∂x_b` of the body's own velocity field at
-/// the wall.
-///
-/// With `w = 0` on the wall only its normal derivative survives there, `∇w = ∂ₙw ⊗ n`, and
-/// incompressibility gives `∂ₙw·n = ∇·w = −∇·V`, so
-/// `(∇u + ∇uᵀ)·n = ∂ₙw + (∇V + ∇Vᵀ)·n − (∇·V) n`, with `∂ₙw ≈ (4w(ε) − w(2ε))/(2ε)` (the
-/// one-sided quadratic through the no-slip value). This holds for any smooth continuation of the
-/// wall velocity off the wall, and it is exact for rigid motion: a fluid moving rigidly with the
-/// body has `w = 0` and a rigid `V` has no strain, so the traction vanishes.
-pub fn wall_viscous_traction<const D: usize>(
-    n: [f64; D],
-    eps: f64,
-    relative: [[f64; D]; 2],
-    body_gradient: [[f64; D]; D],
-) -> [f64; D] {
-    let [w1, w2] = relative;
-    let g = &body_gradient;
-    let divergence: f64 = (0..D).map(|a| g[a][a]).sum();
-    std::array::from_fn(|a| {
-        let normal_derivative = (4.0 * w1[a] - w2[a]) / (2.0 * eps);
-        let strain: f64 = (0..D).map(|b| (g[a][b] + g[b][a]) * n[b]).sum();
-        normal_derivative + strain - divergence * n[a]
-    })
+/// The flow at a point of the band's outer edge, in the solver's units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EdgeFlux<const D: usize> {
+    /// Outward unit normal of the surface.
+    pub normal: [f64; D],
+    /// Pressure (force per area, the density included).
+    pub pressure: f64,
+    /// Pressure gradient (force per volume, the density included).
+    pub pressure_gradient: [f64; D],
+    /// Velocity gradient `∂u_a/∂x_b` (1/time).
+    pub gradient: [[f64; D]; D],
+    /// Fluid velocity relative to the body's velocity field at the point (velocity units).
+    pub relative: [f64; D],
 }
 
-/// Gradient `g[a][b] = ∂v_a/∂x_b` of a velocity field `v` at `x` by central differences of step
-/// `delta` (exact, to round-off, for fields linear in `x` such as rigid motion).
-fn velocity_gradient_of<const D: usize>(
-    v: &impl Fn([f64; D]) -> [f64; D],
-    x: [f64; D],
-    delta: f64,
-) -> [[f64; D]; D] {
-    let mut g = [[0.0; D]; D];
-    for b in 0..D {
-        let (mut up, mut dn) = (x, x);
-        up[b] += delta;
-        dn[b] -= delta;
-        let (vu, vd) = (v(up), v(dn));
-        for a in 0..D {
-            g[a][b] = (vu[a] - vd[a]) / (2.0 * delta);
+impl<const D: usize> EdgeFlux<D> {
+    /// The momentum flux `(−p n + τ·n − ρ w (w·n)) A_e` through an edge patch of area `edge_area`
+    /// (the force of the outside on what the patch encloses; `τ = μ(∇u + ∇uᵀ)`), for density `rho`
+    /// and dynamic viscosity `mu`, split into a pressure part and a viscous part that add up to it.
+    ///
+    /// The split is the wall's, carried across the thin shell of volume `shell` between the wall
+    /// patch and the edge patch. Across the shell the normal momentum balance links the wall
+    /// pressure to `−p n` and the normal part of the convective flux at the edge; the tangential
+    /// balance links the wall shear to `τ·n` and the tangential part of the convective flux (the
+    /// momentum the boundary layer exchanges across the edge) less the pressure force on the
+    /// shell's sides, `∇ₛp` times the shell volume (`τ_w = τ(ε) − ε ∂ₛp − …` for a layer on a flat
+    /// no-slip wall). That last share, which the pressure through the edge carries out to it, is
+    /// moved from the pressure part to the viscous part: without it the pressure part would exceed
+    /// the wall pressure force by the edge's extra area, `(1 + eκ)` times it in 2D at a distance `e`.
+    pub fn forces(&self, rho: f64, mu: f64, edge_area: f64, shell: f64) -> ([f64; D], [f64; D]) {
+        let (n, g, w) = (self.normal, self.gradient, self.relative);
+        let dot = |a: &[f64; D], b: &[f64; D]| -> f64 { (0..D).map(|c| a[c] * b[c]).sum() };
+        let wn = dot(&w, &n);
+        let convective: [f64; D] = w.map(|c| -rho * c * wn);
+        let normal_convective = dot(&convective, &n);
+        let gn = dot(&self.pressure_gradient, &n);
+        let sides: [f64; D] =
+            std::array::from_fn(|a| (self.pressure_gradient[a] - gn * n[a]) * shell);
+        let pressure = std::array::from_fn(|a| {
+            (normal_convective - self.pressure) * n[a] * edge_area + sides[a]
+        });
+        let viscous = std::array::from_fn(|a| {
+            let strain: f64 = (0..D).map(|b| (g[a][b] + g[b][a]) * n[b]).sum();
+            (mu * strain + convective[a] - normal_convective * n[a]) * edge_area - sides[a]
+        });
+        (pressure, viscous)
+    }
+}
+
+/// The Hessian `hess` of a distance restricted to the plane across the unit normal `n`,
+/// `(I − n nᵀ) hess (I − n nᵀ)`: the shape operator of the level set. An exact distance has no
+/// curvature along its normal; a kink where two sides of a thin body meet (the medial axis) shows
+/// up there in a difference Hessian, and is dropped.
+fn across_normal<const D: usize>(hess: [[f64; D]; D], n: [f64; D]) -> [[f64; D]; D] {
+    let proj: [[f64; D]; D] = std::array::from_fn(|a| {
+        std::array::from_fn(|b| if a == b { 1.0 } else { 0.0 } - n[a] * n[b])
+    });
+    let ph: [[f64; D]; D] = std::array::from_fn(|a| {
+        std::array::from_fn(|b| (0..D).map(|c| proj[a][c] * hess[c][b]).sum())
+    });
+    std::array::from_fn(|a| std::array::from_fn(|b| (0..D).map(|c| ph[a][c] * proj[c][b]).sum()))
+}
+
+/// The factor by which a patch of a level set changes its area when carried a distance `s` along
+/// its normals: `det(I + s S)` for the (symmetric) shape operator `S`, the product of `1 + s κᵢ`
+/// over the principal curvatures. Zero where a factor is not positive, i.e. where the carried patch
+/// would fold over (a concave curvature radius below `s`), which no resolved surface has: the
+/// determinant is taken by a Cholesky factorisation, which exists exactly when every factor is
+/// positive.
+pub fn offset_jacobian<const D: usize>(shape: [[f64; D]; D], s: f64) -> f64 {
+    let mut l = [[0.0; D]; D];
+    let mut det = 1.0;
+    for j in 0..D {
+        let diagonal = 1.0 + s * shape[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
+        if diagonal <= 0.0 {
+            return 0.0;
+        }
+        l[j][j] = diagonal.sqrt();
+        det *= diagonal;
+        for i in j + 1..D {
+            let off = s * shape[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            l[i][j] = off / l[j][j];
         }
     }
-    g
+    det
 }
 
 /// Sums surface elements into a force, with the moment taken about `centre`.
@@ -312,5 +406,78 @@ impl<const D: usize> ControlVolume<D> {
             }
         }
         MomentumBalance { momentum, flux }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_edge_flux_is_pressure_stress_and_momentum_transport() {
+        let n = [0.6, 0.8];
+        let t = [-0.8, 0.6];
+        let (rho, mu, area, shell) = (2.0, 0.1, 0.3, 0.05);
+        let flux = EdgeFlux {
+            normal: n,
+            pressure: 3.0,
+            pressure_gradient: [1.0, -0.5],
+            gradient: [[0.5, 1.5], [-0.25, -0.5]],
+            relative: [1.0, -2.0],
+        };
+        let (p, v) = flux.forces(rho, mu, area, shell);
+        // Full flux: (−p n + μ(∇u + ∇uᵀ)·n − ρ w (w·n)) A, with w·n = −1.
+        let wn = -1.0;
+        let full = [
+            (-3.0 * 0.6 + mu * (1.0 * 0.6 + 1.25 * 0.8) - rho * 1.0 * wn) * area,
+            (-3.0 * 0.8 + mu * (1.25 * 0.6 - 1.0 * 0.8) - rho * -2.0 * wn) * area,
+        ];
+        for a in 0..2 {
+            assert!(
+                (p[a] + v[a] - full[a]).abs() < 1e-14,
+                "{a}: {p:?} + {v:?} vs {full:?}"
+            );
+        }
+        // Along the surface the pressure part is the side pressure, ∂ₛp times the shell volume;
+        // normal to it the viscous part holds the normal viscous stress and nothing else.
+        let ds_p = 1.0 * t[0] - 0.5 * t[1];
+        assert!((p[0] * t[0] + p[1] * t[1] - ds_p * shell).abs() < 1e-14);
+        let viscous_normal = v[0] * n[0] + v[1] * n[1];
+        let strain_normal = mu * (1.0 * 0.6 * 0.6 + 2.0 * 1.25 * 0.6 * 0.8 - 1.0 * 0.8 * 0.8);
+        assert!((viscous_normal - strain_normal * area).abs() < 1e-14);
+        // A uniform pressure adds only to the pressure part, along the normal.
+        let shifted = EdgeFlux {
+            pressure: 10.0,
+            ..flux
+        };
+        let (p2, v2) = shifted.forces(rho, mu, area, shell);
+        assert_eq!(v2, v);
+        for a in 0..2 {
+            assert!((p2[a] - p[a] + 7.0 * n[a] * area).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn offset_areas_of_a_sphere_scale_with_the_radius_squared() {
+        // Shape operator of the level set of radius r = 0.7 about the origin, at (0.3, −0.2, 0.6).
+        let r = 0.7;
+        let n = [0.3, -0.2, 0.6].map(|v: f64| v / r);
+        let shape: [[f64; 3]; 3] = std::array::from_fn(|a| {
+            std::array::from_fn(|b| (if a == b { 1.0 } else { 0.0 } - n[a] * n[b]) / r)
+        });
+        for s in [-0.3, 0.0, 0.1, 0.45] {
+            let exact = ((r + s) / r).powi(2);
+            assert!((offset_jacobian(shape, s) - exact).abs() < 1e-14, "s = {s}");
+        }
+        // The curvature along the normal is dropped: a difference Hessian's kink there is no area.
+        let kinked: [[f64; 3]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|b| shape[a][b] + 5.0 * n[a] * n[b]));
+        let cleaned = across_normal(kinked, n);
+        assert!((offset_jacobian(cleaned, 0.2) - ((r + 0.2) / r).powi(2)).abs() < 1e-12);
+        // A concave patch carried past its centre of curvature folds: no area, also where both
+        // factors are negative and their product is not.
+        let concave = shape.map(|row| row.map(|v| -v));
+        assert!((offset_jacobian(concave, 0.5 * r) - 0.25).abs() < 1e-14);
+        assert_eq!(offset_jacobian(concave, 1.5 * r), 0.0);
     }
 }

@@ -4,7 +4,11 @@
 //! carries no viscous stress at all.
 //!
 //! Each test imposes the exact velocity field on the grid and evaluates the surface elements on it,
-//! so what is measured is the traction formula and its quadrature, not the flow solver.
+//! so what is measured is the traction formula and its quadrature, not the flow solver. The elements
+//! take the momentum flux through the band's outer edge, a sphere (circle) of radius R + ε + h/2; for these
+//! flows the torque through every concentric surface is the wall's (angular momentum is conserved
+//! and no fluid crosses them), so the exact torque is the target at the edge too. Their areas are
+//! checked against the wall's and the edge's.
 
 use flow::forces::{sum_elements, surface_elements};
 use flow::{Body, Boundaries, FlowSettings, Grid, Simulation};
@@ -102,9 +106,13 @@ fn a_spinning_cylinder_feels_the_unbounded_couette_torque() {
         let sim = spinning::<2>(m, 3.0, omega, nu, spinning_flow(omega));
         errors.push((torque(&sim) / exact - 1.0).abs());
     }
+    // The edge (radius R + 2.5h) is in the exact outer flow, where the torque through every circle
+    // is the wall's: what is left is interpolation and quadrature, measured at 0.089, 0.049 and
+    // 0.012 % of the torque at 8, 16 and 32 cells per radius (the wall extrapolation it replaced:
+    // 3.4, 1.2 and 0.3 %).
     assert!(
-        errors[1] < 0.02,
-        "within 2 % at 16 cells per radius: {errors:?}"
+        errors.iter().all(|&e| e < 2e-3),
+        "within 0.2 % at 8, 16 and 32 cells per radius: {errors:?}"
     );
     assert!(
         errors[0] > errors[1] && errors[1] > errors[2],
@@ -122,9 +130,11 @@ fn a_slowly_spinning_sphere_feels_the_stokes_torque() {
         let sim = spinning::<3>(m, 1.75, omega, nu, spinning_flow(omega));
         errors.push((torque(&sim) / exact - 1.0).abs());
     }
+    // Measured 0.17, 0.029 and 0.0038 % at 8, 16 and 32 cells per radius (the wall extrapolation
+    // it replaced: 6.9, 2.5 and 0.77 %).
     assert!(
-        errors[2] < 0.02,
-        "within 2 % at 32 cells per radius: {errors:?}"
+        errors[0] < 5e-3,
+        "within 0.5 % at 8 cells per radius: {errors:?}"
     );
     assert!(
         errors[0] > errors[1] && errors[1] > errors[2],
@@ -147,5 +157,46 @@ fn fluid_in_rigid_rotation_with_the_body_carries_no_viscous_traction() {
     for e in surface_elements(&sim, 0) {
         let t = norm(e.viscous) / e.area;
         assert!(t < 1e-10 * scale, "traction {t} at {:?}", e.position);
+    }
+}
+
+#[test]
+fn element_areas_add_up_to_the_wall_and_to_the_band_edge() {
+    // Radius 1, kernel half-width 2 cells: the edge is the sphere (circle) of radius 1 + 2.5h.
+    for m in [8, 16] {
+        let h = 1.0 / m as f64;
+        let sim = spinning::<2>(m, 1.75, [0.0; 3], 0.01, |_| [0.0; 2]);
+        let e = surface_elements(&sim, 0);
+        let (wall, edge): (f64, f64) = e
+            .iter()
+            .fold((0.0, 0.0), |(w, s), e| (w + e.area, s + e.edge_area));
+        let (exact_wall, exact_edge) = (2.0 * PI, 2.0 * PI * (1.0 + 2.5 * h));
+        assert!(
+            (wall / exact_wall - 1.0).abs() < 2e-3,
+            "2D wall {wall} at m = {m}"
+        );
+        assert!(
+            (edge / exact_edge - 1.0).abs() < 2e-3,
+            "2D edge {edge} at m = {m}"
+        );
+        let sim = spinning::<3>(m, 1.75, [0.0; 3], 0.01, |_| [0.0; 3]);
+        let e = surface_elements(&sim, 0);
+        let (wall, edge): (f64, f64) = e
+            .iter()
+            .fold((0.0, 0.0), |(w, s), e| (w + e.area, s + e.edge_area));
+        let (exact_wall, exact_edge) = (4.0 * PI, 4.0 * PI * (1.0 + 2.5 * h).powi(2));
+        assert!(
+            (wall / exact_wall - 1.0).abs() < 2e-3,
+            "3D wall {wall} at m = {m}"
+        );
+        assert!(
+            (edge / exact_edge - 1.0).abs() < 2e-3,
+            "3D edge {edge} at m = {m}"
+        );
+        for e in &e {
+            let r = norm(e.wall);
+            assert!((r - 1.0).abs() < 1e-12, "wall point at radius {r}");
+            assert!((norm(e.position) - 1.0 - 2.5 * h).abs() < 1e-12);
+        }
     }
 }
