@@ -7,6 +7,7 @@ pub mod added_mass;
 pub mod cavity;
 pub mod cylinder;
 pub mod dfg;
+pub mod sphere;
 pub mod taylor_green;
 
 use crate::error::FlowError;
@@ -101,7 +102,7 @@ impl Case {
     }
 }
 
-static CASES: [Case; 7] = [
+static CASES: [Case; 9] = [
     Case {
         name: "taylor-green",
         description: "2D Taylor–Green vortex, ν = 0.01, t = 1: L2 velocity error at n/4, n/2, n; observed order ≥ 1.9",
@@ -149,6 +150,22 @@ static CASES: [Case; 7] = [
         default_resolution: 16,
         min_resolution: 8,
         run: cylinder::report,
+    },
+    Case {
+        name: "sphere-re100",
+        description: "Sphere at Re 100 (steady) in a 12 D × 6 D × 6 D slip box: C_D (control volume and surface elements) against Johnson & Patel (1999), Fornberg (1988)",
+        resolution: "cells per diameter",
+        default_resolution: 12,
+        min_resolution: 6,
+        run: sphere::report_re100,
+    },
+    Case {
+        name: "sphere-re300",
+        description: "Sphere at Re 300 (periodic) in a 12 D × 6 D × 6 D slip box: St, mean C_D, mean C_L (control volume and surface elements) against Johnson & Patel (1999), Kim, Kim & Choi (2001)",
+        resolution: "cells per diameter",
+        default_resolution: 12,
+        min_resolution: 6,
+        run: sphere::report_re300,
     },
     Case {
         name: "added-mass",
