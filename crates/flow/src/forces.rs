@@ -30,12 +30,10 @@ pub struct SurfaceElement<const D: usize> {
     /// edge's distance `e = ε + h/2` from the wall.
     pub edge_area: f64,
     /// Pressure part of the force (force units): `−p n` and the normal part of the convective
-    /// momentum flux through the edge patch, plus the tangential pressure gradient's force on the
-    /// shell between wall and edge (see [`EdgeFlux::forces`]).
+    /// momentum flux through the edge patch (see [`EdgeFlux::forces`]).
     pub pressure: [f64; D],
     /// Viscous part of the force (force units): `μ(∇u + ∇uᵀ)·n` and the tangential part of the
-    /// convective momentum flux through the edge patch, less the tangential pressure gradient's
-    /// force on the shell, which the wall takes up as shear.
+    /// convective momentum flux through the edge patch.
     pub viscous: [f64; D],
     /// Body velocity at [`SurfaceElement::position`] (its rigid motion plus its deformation, as the
     /// body continues it off the wall): for a rigid body `Σ f·V = F·U + M·Ω` exactly.
@@ -131,12 +129,14 @@ pub fn velocity_gradient<const D: usize>(
 /// a sphere of radius R the edge patches add up to `(1 + e/R)²` times the wall area, `(1 + e/R)` in
 /// 2D.
 ///
-/// The split into pressure and viscous parts follows the wall's, carried across the shell
-/// ([`EdgeFlux::forces`]): the pressure part is `−p n` and the normal part of `−ρ w (w·n)` on the
-/// edge patch, the viscous part `τ·n` and the tangential part of `−ρ w (w·n)` (the momentum the
-/// boundary layer exchanges across the edge); the tangential pressure gradient's force on the
-/// shell, which the wall takes up as shear, is moved from the first to the second. The two add up
-/// to the flux through the edge patch.
+/// The split into pressure and viscous parts follows the wall's ([`EdgeFlux::forces`]): the
+/// pressure part is `−p n` and the normal part of `−ρ w (w·n)`, the viscous part `τ·n` and the
+/// tangential part of `−ρ w (w·n)`, the momentum a boundary layer carries across the edge. Both are
+/// taken on the edge patch, so in steady flow the pressure part exceeds the wall's by the share
+/// that the tangential pressure gradient puts on the shell and the wall takes up as shear (of order
+/// `e/R`); moving that share to the viscous part was tried and dropped: on an undulating body the
+/// tangential pressure gradient mostly accelerates the shell's fluid with the body, and the move
+/// gave the 2D fish a shear thrust of 40 % of its pressure thrust (docs/VALIDATION.md).
 pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<SurfaceElement<D>> {
     let body = sim.bodies()[k].as_ref();
     let g = sim.grid();
@@ -174,15 +174,12 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
         let flux = EdgeFlux {
             normal: n,
             pressure: rho * interpolate::scalar(g, p, edge),
-            pressure_gradient: interpolate::scalar_gradient(g, p, edge).map(|c| rho * c),
             gradient: interpolate::velocity_gradient(g, u, edge),
             relative: std::array::from_fn(|a| uf[a] - velocity[a]),
         };
         let area = level_area * offset_jacobian(shape, -d);
         let edge_area = level_area * offset_jacobian(shape, offset - d);
-        // The shell between the wall patch and the edge patch, by the trapezoid rule across it.
-        let shell = 0.5 * offset * (area + edge_area);
-        let (pressure, viscous) = flux.forces(rho, mu, edge_area, shell);
+        let (pressure, viscous) = flux.forces(rho, mu, edge_area);
         out.push(SurfaceElement {
             wall: along(-d),
             position: edge,
@@ -204,8 +201,6 @@ pub struct EdgeFlux<const D: usize> {
     pub normal: [f64; D],
     /// Pressure (force per area, the density included).
     pub pressure: f64,
-    /// Pressure gradient (force per volume, the density included).
-    pub pressure_gradient: [f64; D],
     /// Velocity gradient `∂u_a/∂x_b` (1/time).
     pub gradient: [[f64; D]; D],
     /// Fluid velocity relative to the body's velocity field at the point (velocity units).
@@ -213,34 +208,25 @@ pub struct EdgeFlux<const D: usize> {
 }
 
 impl<const D: usize> EdgeFlux<D> {
-    /// The momentum flux `(−p n + τ·n − ρ w (w·n)) A_e` through an edge patch of area `edge_area`
-    /// (the force of the outside on what the patch encloses; `τ = μ(∇u + ∇uᵀ)`), for density `rho`
-    /// and dynamic viscosity `mu`, split into a pressure part and a viscous part that add up to it.
+    /// The momentum flux `(−p n + τ·n − ρ w (w·n)) A` through a patch of area `area` (the force
+    /// of the outside on what the patch encloses; `τ = μ(∇u + ∇uᵀ)`), for density `rho` and dynamic
+    /// viscosity `mu`, split into a pressure part, `−p n` and the normal part of the convective flux,
+    /// and a viscous part, `τ·n` and the tangential part of the convective flux.
     ///
-    /// The split is the wall's, carried across the thin shell of volume `shell` between the wall
-    /// patch and the edge patch. Across the shell the normal momentum balance links the wall
-    /// pressure to `−p n` and the normal part of the convective flux at the edge; the tangential
-    /// balance links the wall shear to `τ·n` and the tangential part of the convective flux (the
-    /// momentum the boundary layer exchanges across the edge) less the pressure force on the
-    /// shell's sides, `∇ₛp` times the shell volume (`τ_w = τ(ε) − ε ∂ₛp − …` for a layer on a flat
-    /// no-slip wall). That last share, which the pressure through the edge carries out to it, is
-    /// moved from the pressure part to the viscous part: without it the pressure part would exceed
-    /// the wall pressure force by the edge's extra area, `(1 + eκ)` times it in 2D at a distance `e`.
-    pub fn forces(&self, rho: f64, mu: f64, edge_area: f64, shell: f64) -> ([f64; D], [f64; D]) {
+    /// The split is the wall's carried across the thin shell between wall and edge. Across it the
+    /// normal momentum balance links the wall pressure to the edge's pressure and normal convective
+    /// flux; the tangential balance links the wall shear to the edge's viscous stress and the
+    /// tangential momentum the boundary layer carries across the edge, `−ρ w_t (w·n)` (its growing
+    /// momentum deficit: von Kármán's momentum integral).
+    pub fn forces(&self, rho: f64, mu: f64, area: f64) -> ([f64; D], [f64; D]) {
         let (n, g, w) = (self.normal, self.gradient, self.relative);
-        let dot = |a: &[f64; D], b: &[f64; D]| -> f64 { (0..D).map(|c| a[c] * b[c]).sum() };
-        let wn = dot(&w, &n);
+        let wn: f64 = (0..D).map(|a| w[a] * n[a]).sum();
         let convective: [f64; D] = w.map(|c| -rho * c * wn);
-        let normal_convective = dot(&convective, &n);
-        let gn = dot(&self.pressure_gradient, &n);
-        let sides: [f64; D] =
-            std::array::from_fn(|a| (self.pressure_gradient[a] - gn * n[a]) * shell);
-        let pressure = std::array::from_fn(|a| {
-            (normal_convective - self.pressure) * n[a] * edge_area + sides[a]
-        });
+        let normal_convective: f64 = (0..D).map(|a| convective[a] * n[a]).sum();
+        let pressure = std::array::from_fn(|a| (normal_convective - self.pressure) * n[a] * area);
         let viscous = std::array::from_fn(|a| {
             let strain: f64 = (0..D).map(|b| (g[a][b] + g[b][a]) * n[b]).sum();
-            (mu * strain + convective[a] - normal_convective * n[a]) * edge_area - sides[a]
+            (mu * strain + convective[a] - normal_convective * n[a]) * area
         });
         (pressure, viscous)
     }
@@ -416,16 +402,14 @@ mod tests {
     #[test]
     fn the_edge_flux_is_pressure_stress_and_momentum_transport() {
         let n = [0.6, 0.8];
-        let t = [-0.8, 0.6];
-        let (rho, mu, area, shell) = (2.0, 0.1, 0.3, 0.05);
+        let (rho, mu, area) = (2.0, 0.1, 0.3);
         let flux = EdgeFlux {
             normal: n,
             pressure: 3.0,
-            pressure_gradient: [1.0, -0.5],
             gradient: [[0.5, 1.5], [-0.25, -0.5]],
             relative: [1.0, -2.0],
         };
-        let (p, v) = flux.forces(rho, mu, area, shell);
+        let (p, v) = flux.forces(rho, mu, area);
         // Full flux: (−p n + μ(∇u + ∇uᵀ)·n − ρ w (w·n)) A, with w·n = −1.
         let wn = -1.0;
         let full = [
@@ -438,10 +422,9 @@ mod tests {
                 "{a}: {p:?} + {v:?} vs {full:?}"
             );
         }
-        // Along the surface the pressure part is the side pressure, ∂ₛp times the shell volume;
-        // normal to it the viscous part holds the normal viscous stress and nothing else.
-        let ds_p = 1.0 * t[0] - 0.5 * t[1];
-        assert!((p[0] * t[0] + p[1] * t[1] - ds_p * shell).abs() < 1e-14);
+        // The pressure part is normal; normal to the surface the viscous part holds the normal
+        // viscous stress and nothing else.
+        assert!((p[0] * n[1] - p[1] * n[0]).abs() < 1e-14);
         let viscous_normal = v[0] * n[0] + v[1] * n[1];
         let strain_normal = mu * (1.0 * 0.6 * 0.6 + 2.0 * 1.25 * 0.6 * 0.8 - 1.0 * 0.8 * 0.8);
         assert!((viscous_normal - strain_normal * area).abs() < 1e-14);
@@ -450,7 +433,7 @@ mod tests {
             pressure: 10.0,
             ..flux
         };
-        let (p2, v2) = shifted.forces(rho, mu, area, shell);
+        let (p2, v2) = shifted.forces(rho, mu, area);
         assert_eq!(v2, v);
         for a in 0..2 {
             assert!((p2[a] - p[a] + 7.0 * n[a] * area).abs() < 1e-14);

@@ -59,19 +59,6 @@ pub fn velocity<const D: usize>(grid: &Grid<D>, u: &[Vec<f64>; D], x: [f64; D]) 
     })
 }
 
-/// Gradient of a cell-centred scalar (e.g. pressure) at `x`: central differences at the cell centres,
-/// interpolated multilinearly (exact for linear fields).
-pub fn scalar_gradient<const D: usize>(grid: &Grid<D>, f: &[f64], x: [f64; D]) -> [f64; D] {
-    let mut g = [0.0; D];
-    corners(grid, [0.5; D], 1, x, |i, w| {
-        for b in 0..D {
-            let s = grid.stride[b];
-            g[b] += w * (f[i + s] - f[i - s]) / (2.0 * grid.h);
-        }
-    });
-    g
-}
-
 /// Velocity gradient `g[a][b] = ∂u_a/∂x_b` (1/time) at `x`: the cell-centred gradients of
 /// [`crate::forces::velocity_gradient`] interpolated multilinearly (second order for smooth flow,
 /// exact for velocity fields linear in `x`).
@@ -117,10 +104,6 @@ mod tests {
         }
         // ∂u_a/∂x_b = (a + 1) ∂lin/∂x_b.
         let slope = [2.0, -3.0, 0.5];
-        let gp = scalar_gradient(&g, &p, x);
-        for b in 0..3 {
-            assert!((gp[b] - slope[b]).abs() < 1e-12, "∂p/∂x_{b} = {}", gp[b]);
-        }
         let grad = velocity_gradient(&g, &u, x);
         for a in 0..3 {
             for b in 0..3 {
