@@ -3,8 +3,8 @@
 //!
 //! Surface elements are the cells whose centre lies within the BDIM band `|d| < ε`; each stands for
 //! a patch of the wall, and its force is the momentum flux through the matching patch of the band's
-//! outer edge, the offset surface `d = ε + h/2` (see [`surface_elements`]). Summing the elements gives the
-//! force; splitting them by the sign of a component gives thrust and drag.
+//! outer edge, the offset surface `d = ε + h/2` (see [`surface_elements`]). Summing the elements
+//! gives the force; splitting them by the sign of a component gives thrust and drag.
 
 use crate::body::surface_delta;
 use crate::grid::{GHOST, Grid};
@@ -136,7 +136,7 @@ pub fn velocity_gradient<const D: usize>(
 /// that the tangential pressure gradient puts on the shell and the wall takes up as shear (of order
 /// `e/R`); moving that share to the viscous part was tried and dropped: on an undulating body the
 /// tangential pressure gradient mostly accelerates the shell's fluid with the body, and the move
-/// gave the 2D fish a shear thrust of 40 % of its pressure thrust (docs/VALIDATION.md).
+/// quadrupled the 2D fish's shear thrust (docs/METHOD.md).
 pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<SurfaceElement<D>> {
     let body = sim.bodies()[k].as_ref();
     let g = sim.grid();

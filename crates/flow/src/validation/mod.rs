@@ -153,7 +153,7 @@ static CASES: [Case; 9] = [
     },
     Case {
         name: "sphere-re100",
-        description: "Sphere at Re 100 (steady) in a 12 D × 6 D × 6 D slip box: C_D (control volume and surface elements) against Johnson & Patel (1999), Fornberg (1988)",
+        description: "Sphere at Re 100 (steady) in a 12 D × 6 D × 6 D slip box, kernel half-width 1 cell: C_D (control volume and surface elements) against Johnson & Patel (1999), Fornberg (1988)",
         resolution: "cells per diameter",
         default_resolution: 12,
         min_resolution: 6,
@@ -161,7 +161,7 @@ static CASES: [Case; 9] = [
     },
     Case {
         name: "sphere-re300",
-        description: "Sphere at Re 300 (periodic) in a 12 D × 6 D × 6 D slip box: St, mean C_D, mean C_L (control volume and surface elements) against Johnson & Patel (1999), Kim, Kim & Choi (2001)",
+        description: "Sphere at Re 300 (periodic) in a 12 D × 6 D × 6 D slip box, kernel half-width 1 cell: St, mean C_D, mean C_L (control volume and surface elements) against Johnson & Patel (1999), Kim, Kim & Choi (2001)",
         resolution: "cells per diameter",
         default_resolution: 12,
         min_resolution: 6,
