@@ -10,6 +10,7 @@ use crate::body::surface_delta;
 use crate::grid::{GHOST, Grid};
 use crate::interpolate;
 use crate::simulation::Simulation;
+use rayon::prelude::*;
 
 /// One surface element of a body (all in the solver's units; stresses include the density).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -156,13 +157,12 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     let p = sim.pressure();
     let (rho, mu) = (s.density, s.nu * s.density);
     let dv = g.cell_volume();
-    let mut out = Vec::new();
-    g.for_range(lo, hi, |_, idx| {
+    let element_at = |idx: [usize; D]| -> Option<SurfaceElement<D>> {
         let x = g.centre(idx);
-        let d = body.distance(x, t);
+        let d = body.distance_within(x, t, eps);
         let weight = surface_delta(d, eps);
         if weight == 0.0 {
-            return;
+            return None;
         }
         let n = body.normal(x, t, g.h);
         let shape = across_normal(body.distance_hessian(x, t, g.h), n);
@@ -180,7 +180,7 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
         let area = level_area * offset_jacobian(shape, -d);
         let edge_area = level_area * offset_jacobian(shape, offset - d);
         let (pressure, viscous) = flux.forces(rho, mu, edge_area);
-        out.push(SurfaceElement {
+        Some(SurfaceElement {
             wall: along(-d),
             position: edge,
             normal: n,
@@ -189,9 +189,22 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
             pressure,
             viscous,
             velocity,
-        });
-    });
-    out
+        })
+    };
+    // Planes of the outermost direction in parallel, collected in order, so the elements (and every
+    // sum over them) do not depend on the number of threads.
+    let top = D - 1;
+    let planes: Vec<Vec<SurfaceElement<D>>> = (lo[top]..hi[top])
+        .into_par_iter()
+        .map(|plane| {
+            let (mut plo, mut phi) = (lo, hi);
+            (plo[top], phi[top]) = (plane, plane + 1);
+            let mut out = Vec::new();
+            g.for_range(plo, phi, |_, idx| out.extend(element_at(idx)));
+            out
+        })
+        .collect();
+    planes.into_iter().flatten().collect()
 }
 
 /// The flow at a point of the band's outer edge, in the solver's units.
