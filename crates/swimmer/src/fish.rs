@@ -753,6 +753,22 @@ impl flow::Body<3> for Fish {
         self.at_time(t, |f| f.solid_normal(x, h))
     }
 
+    /// Central differences of step `h` of the nearest-point normal, symmetrised: six searches
+    /// where differencing the distance takes nineteen (the surface elements ask for it at every
+    /// band cell, every step).
+    fn distance_hessian(&self, x: [f64; 3], t: f64, h: f64) -> [[f64; 3]; 3] {
+        self.at_time(t, |f| {
+            let dn: [[f64; 3]; 3] = std::array::from_fn(|b| {
+                let (mut p, mut m) = (x, x);
+                p[b] += h;
+                m[b] -= h;
+                let (np, nm) = (f.solid_normal(p, h), f.solid_normal(m, h));
+                std::array::from_fn(|a| (np[a] - nm[a]) / (2.0 * h))
+            });
+            std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (dn[b][a] + dn[a][b])))
+        })
+    }
+
     /// The horizontal deformation velocity of the section through `x`; no vertical motion.
     fn velocity(&self, x: [f64; 3], t: f64) -> [f64; 3] {
         self.at_time(t, |f| {

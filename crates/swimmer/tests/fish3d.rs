@@ -146,3 +146,63 @@ fn a_height_that_vanishes_before_the_tail_is_refused_by_name() {
         .unwrap_err();
     assert!(err.to_string().starts_with("height.half_span"), "{err}");
 }
+
+/// The fish's distance alone, so that the trait's reference Hessian (differences of the distance)
+/// applies to it.
+struct DistanceOnly<'a>(&'a Fish);
+
+impl Body<3> for DistanceOnly<'_> {
+    fn distance(&self, x: [f64; 3], t: f64) -> f64 {
+        Body::<3>::distance(self.0, x, t)
+    }
+    fn velocity(&self, x: [f64; 3], t: f64) -> [f64; 3] {
+        Body::<3>::velocity(self.0, x, t)
+    }
+    fn bounds(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+        Body::<3>::bounds(self.0, t)
+    }
+}
+
+#[test]
+fn the_hessian_from_normals_matches_the_reference_differences_of_the_distance() {
+    // The straight body, whose distance is the Euclidean one (a bent body's is the straight body's
+    // in midline coordinates, whose polyline has kinks that second differences pick up).
+    let (fish, pose) = placed(0.0, 0.031);
+    let t = fish.time();
+    let d = fish.deformation();
+    let (ml, w, h) = (d.midline(), d.half_widths(), d.half_heights());
+    let step = LENGTH / 400.0;
+    let mut worst: f64 = 0.0;
+    for k in (16..ml.len() - 32).step_by(29) {
+        let p = &ml[k];
+        for th in [0.3, 1.4, 2.5, 4.0] {
+            let lateral = w[k] * f64::cos(th);
+            let q = pose.to_lab([
+                p.position[0] + lateral * p.normal()[0],
+                p.position[1] + lateral * p.normal()[1],
+            ]);
+            let x = [q[0], q[1], h[k] * f64::sin(th)];
+            let n = Body::<3>::normal(&fish, x, t, step);
+            let off = 0.3 * w[k].min(h[k]);
+            let y = [x[0] + off * n[0], x[1] + off * n[1], x[2] + off * n[2]];
+            let fast = Body::<3>::distance_hessian(&fish, y, t, step);
+            let reference = Body::<3>::distance_hessian(&DistanceOnly(&fish), y, t, step);
+            let norm = |m: [[f64; 3]; 3]| m.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
+            let diff: [[f64; 3]; 3] =
+                std::array::from_fn(|a| std::array::from_fn(|b| fast[a][b] - reference[a][b]));
+            let rel = norm(diff) / norm(reference);
+            worst = worst.max(rel);
+            // Both are second differences of step h: their truncation errors differ by O((κh)²),
+            // with κ ≈ |H| the level set's largest curvature, and the searches' tolerance of about
+            // 1e-6 L in the distance enters as 1e-6 L / (h² |H|).
+            let kh = norm(reference) * step;
+            let noise = 1e-6 * LENGTH / (step * step * norm(reference));
+            assert!(
+                rel < 0.5 * kh * kh + noise,
+                "s {}, θ {th}: {fast:?} vs {reference:?} ({rel:.4}, κh {kh:.3})",
+                p.s
+            );
+        }
+    }
+    eprintln!("largest relative difference of the Hessians: {worst:.2e}");
+}
