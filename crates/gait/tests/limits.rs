@@ -161,7 +161,8 @@ fn the_two_dimensional_optimum_at_the_top_of_the_grid_is_flagged_with_the_half_b
     let db = Database::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/2d-64"))
         .expect("loads");
     let l = db.fish().length_m;
-    let results = optimize(&db, &[3.0 * l, 5.0 * l], Method::Scan).expect("feasible");
+    // On this database the optima from 4 L/s up sit on the grid's top frequency.
+    let results = optimize(&db, &[4.0 * l, 5.0 * l], Method::Scan).expect("feasible");
     for r in &results {
         assert_eq!(r.optimal.frequency, 18.0);
         let edge = r.optimal_flags.iter().find_map(|f| match f {
