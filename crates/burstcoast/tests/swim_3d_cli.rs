@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{assert_refused, run_ok, scratch, write_case};
+use common::{assert_refused, assert_same_files, run_ok, scratch, write_case};
 
 /// The start of a 3D bout: 50 cells per body length (the fewest the body's width allows), a short
 /// box, the first 0.02 s at 10 Hz.
@@ -119,12 +119,7 @@ fn a_killed_3d_run_resumes_to_the_same_series() {
     let broken = dir.join("broken");
     run_ok(&case, &broken, &["--stop-after", "9"]);
     run_ok(&case, &broken, &["--resume"]);
-    for f in ["samples.csv", "vorticity.gif"] {
-        assert!(
-            std::fs::read(whole.join(f)).unwrap() == std::fs::read(broken.join(f)).unwrap(),
-            "{f} differs"
-        );
-    }
+    assert_same_files(&whole, &broken, &["samples.csv", "vorticity.gif"]);
 }
 
 #[test]

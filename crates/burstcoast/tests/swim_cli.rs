@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{assert_refused, run_err, run_ok, scratch, write_case};
+use common::{assert_refused, assert_same_files, run_err, run_ok, scratch, write_case};
 
 /// A tiny bout: 52 cells per body length (the fewest the body thickness allows), a short box,
 /// one tail-beat cycle at 10 Hz, a ramped stop, then a short coast.
@@ -234,13 +234,7 @@ fn a_run_stopped_just_after_a_checkpoint_that_crossed_a_picture_time_resumes_wit
             .is_some()
     );
     run_ok(&case, &broken, &["--resume"]);
-    for f in ["samples.csv", "vorticity.gif"] {
-        let (a, b) = (whole.join(f), broken.join(f));
-        assert!(
-            std::fs::read(&a).unwrap() == std::fs::read(&b).unwrap(),
-            "{f} differs"
-        );
-    }
+    assert_same_files(&whole, &broken, &["samples.csv", "vorticity.gif"]);
 }
 
 #[test]

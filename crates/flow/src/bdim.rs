@@ -3,7 +3,6 @@
 
 use crate::body::{Body, mu0, mu1};
 use crate::grid::{GHOST, Grid};
-use rayon::prelude::*;
 
 /// BDIM data of one velocity face.
 #[derive(Clone, Debug)]
@@ -84,20 +83,10 @@ impl<const D: usize> Immersed<D> {
                     lo[d] = (l.max(lo[d] as f64) as usize).min(hi[d]);
                     hi[d] = (u.max(lo[d] as f64) as usize).min(hi[d]);
                 }
-                // Planes of the outermost direction in parallel, collected in order, so the faces
-                // (and everything summed over them) do not depend on the number of threads.
-                let top = D - 1;
-                let planes: Vec<Vec<BodyFace<D>>> = (lo[top]..hi[top])
-                    .into_par_iter()
-                    .map(|k| {
-                        let (mut plo, mut phi) = (lo, hi);
-                        (plo[top], phi[top]) = (k, k + 1);
-                        let mut out = Vec::new();
-                        grid.for_range(plo, phi, |i, p| out.extend(face_at(i, p)));
-                        out
-                    })
-                    .collect();
-                for face in planes.into_iter().flatten() {
+                // In flat order whatever the number of threads, so the faces (and everything
+                // summed over them) do not depend on it.
+                let found = grid.collect_planes(lo, hi, face_at);
+                for face in found {
                     if !seen[face.index] {
                         seen[face.index] = true;
                         faces[a].push(face);

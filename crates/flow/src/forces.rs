@@ -10,7 +10,6 @@ use crate::body::surface_delta;
 use crate::grid::{GHOST, Grid};
 use crate::interpolate;
 use crate::simulation::Simulation;
-use rayon::prelude::*;
 
 /// One surface element of a body (all in the solver's units; stresses include the density).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -191,20 +190,8 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
             velocity,
         })
     };
-    // Planes of the outermost direction in parallel, collected in order, so the elements (and every
-    // sum over them) do not depend on the number of threads.
-    let top = D - 1;
-    let planes: Vec<Vec<SurfaceElement<D>>> = (lo[top]..hi[top])
-        .into_par_iter()
-        .map(|plane| {
-            let (mut plo, mut phi) = (lo, hi);
-            (plo[top], phi[top]) = (plane, plane + 1);
-            let mut out = Vec::new();
-            g.for_range(plo, phi, |_, idx| out.extend(element_at(idx)));
-            out
-        })
-        .collect();
-    planes.into_iter().flatten().collect()
+    // In flat order whatever the number of threads, so every sum over the elements is too.
+    g.collect_planes(lo, hi, |_, idx| element_at(idx))
 }
 
 /// The flow at a point of the band's outer edge, in the solver's units.

@@ -6,6 +6,7 @@
 //! of cell `I` in direction `a`.
 
 use crate::error::FlowError;
+use rayon::prelude::*;
 
 /// Number of ghost layers on every side (the limited QUICK stencil reaches two cells upwind).
 pub const GHOST: usize = 2;
@@ -163,6 +164,29 @@ impl<const D: usize> Grid<D> {
                 p[0] += 1;
             }
         });
+    }
+
+    /// The values `f(flat index, cell index)` gives for the box `lo..hi` (`None` skipped), with the
+    /// planes of the outermost direction evaluated in parallel and collected in flat order, so that
+    /// the result (and every sum over it) does not depend on the number of threads.
+    pub fn collect_planes<T: Send>(
+        &self,
+        lo: [usize; D],
+        hi: [usize; D],
+        f: impl Fn(usize, [usize; D]) -> Option<T> + Sync,
+    ) -> Vec<T> {
+        let top = D - 1;
+        let planes: Vec<Vec<T>> = (lo[top]..hi[top])
+            .into_par_iter()
+            .map(|k| {
+                let (mut plo, mut phi) = (lo, hi);
+                (plo[top], phi[top]) = (k, k + 1);
+                let mut out = Vec::new();
+                self.for_range(plo, phi, |i, p| out.extend(f(i, p)));
+                out
+            })
+            .collect();
+        planes.into_iter().flatten().collect()
     }
 
     /// Calls `f(start, len)` for every row of the box `lo..hi` along the contiguous direction 0: the

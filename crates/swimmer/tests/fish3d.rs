@@ -22,6 +22,17 @@ fn placed(alpha: f64, t: f64) -> (Fish, Pose) {
     (Fish::new(&shape(alpha, 256), pose, t), pose)
 }
 
+/// The lab point at angle `th` round the elliptic section (semi-axes `w` across, `h` up) of the
+/// midline point `p` of a fish placed at `pose`.
+fn surface_point(pose: &Pose, p: &swimmer::MidlinePoint, w: f64, h: f64, th: f64) -> [f64; 3] {
+    let lateral = w * th.cos();
+    let q = pose.to_lab([
+        p.position[0] + lateral * p.normal()[0],
+        p.position[1] + lateral * p.normal()[1],
+    ]);
+    [q[0], q[1], h * th.sin()]
+}
+
 #[test]
 fn the_volume_is_the_straight_bodys_and_does_not_change_as_it_bends() {
     let sh = shape(0.2, 400);
@@ -62,12 +73,7 @@ fn the_bent_surface_is_at_distance_zero_and_its_normal_leads_away() {
     for k in (8..ml.len() - 8).step_by(23) {
         let p = &ml[k];
         for th in [0.3, 1.1, 2.5, 4.0] {
-            let lateral = w[k] * f64::cos(th);
-            let q = pose.to_lab([
-                p.position[0] + lateral * p.normal()[0],
-                p.position[1] + lateral * p.normal()[1],
-            ]);
-            let x = [q[0], q[1], h[k] * f64::sin(th)];
+            let x = surface_point(&pose, p, w[k], h[k], th);
             let dist = Body::<3>::distance(&fish, x, t);
             // The polyline midline is within O(κ ds²) of the smooth one: κ ≤ 1.5/L and
             // ds = L/256 give 2.3e-5 L.
@@ -176,12 +182,7 @@ fn the_hessian_from_normals_matches_the_reference_differences_of_the_distance() 
     for k in (16..ml.len() - 32).step_by(29) {
         let p = &ml[k];
         for th in [0.3, 1.4, 2.5, 4.0] {
-            let lateral = w[k] * f64::cos(th);
-            let q = pose.to_lab([
-                p.position[0] + lateral * p.normal()[0],
-                p.position[1] + lateral * p.normal()[1],
-            ]);
-            let x = [q[0], q[1], h[k] * f64::sin(th)];
+            let x = surface_point(&pose, p, w[k], h[k], th);
             let n = Body::<3>::normal(&fish, x, t, step);
             let off = 0.3 * w[k].min(h[k]);
             let y = [x[0] + off * n[0], x[1] + off * n[1], x[2] + off * n[2]];

@@ -98,3 +98,14 @@ pub fn assert_refused(dir: &Path, base: &str, edits: &[(&str, &str, &str)]) {
         assert!(!out.exists(), "{to}: nothing may be written");
     }
 }
+
+/// Asserts that each of `files` is byte-identical in the run folders `a` and `b`.
+#[allow(dead_code)] // Only the resuming tests compare runs.
+pub fn assert_same_files(a: &Path, b: &Path, files: &[&str]) {
+    for f in files {
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+}
