@@ -19,6 +19,7 @@ pub mod kernels;
 pub mod memory;
 pub mod momentum;
 pub mod multigrid;
+pub mod refine;
 pub mod rigid;
 pub mod sample;
 pub mod simulation;

@@ -1,0 +1,346 @@
+//! The pressure Poisson equation `∇·(c∇x) = s` on the composite grid of a [`Hierarchy`], solved by
+//! a multilevel correction cycle over the refined levels with the uniform multigrid of the base
+//! level as its coarse solve.
+//!
+//! **Operator.** Every cell not covered by a finer level is a composite cell. Its equation in
+//! integrated form is `Σ_faces F = s V`, `F = c h^(D−2) (x_nb − x)` through a face of its own level.
+//! Across a face of a refined box the fine side reads a ghost value from the quadratic coarse–fine
+//! interpolation ([`coarse_fine::fill_ghosts`]), and the parent cell outside takes the sum of the
+//! fine fluxes through its face instead of its own: each flux is counted once with each sign, so
+//! the operator is conservative (its sum over all composite cells is zero for closed or periodic
+//! sides, to round-off).
+//!
+//! **Cycle.** From the finest level down, a correction is smoothed (red–black Gauss–Seidel) with a
+//! zero parent correction behind its ghosts, its residual summed onto the covered parent cells and
+//! its fluxes through the box's faces taken off the residual of the parent cells outside; the base
+//! level's correction comes from the uniform multigrid ([`Poisson`]); back up, every level adds
+//! the linear interpolation of its parent's correction and is smoothed again with the parent
+//! correction behind its ghosts. The composite residual is measured after each cycle.
+
+use crate::grid::{GHOST, Grid};
+use crate::multigrid::{Poisson, SolveStats};
+use crate::refine::coarse_fine::{fill_ghosts, parent_faces, parent_fluxes, prolong_add, restrict};
+use crate::refine::hierarchy::Hierarchy;
+
+/// The composite-grid Poisson solver for one hierarchy and its base level's sides.
+pub struct CompositePoisson<const D: usize> {
+    hierarchy: Hierarchy<D>,
+    periodic: [bool; D],
+    base: Poisson<D>,
+    /// Face coefficients of levels 1 and up (1 on every face of the box and inside it).
+    fine_coef: Vec<[Vec<f64>; D]>,
+    /// Correction and working residual of each level (integrated units).
+    e: Vec<Vec<f64>>,
+    w: Vec<Vec<f64>>,
+    b0: Vec<f64>,
+    /// Red–black Gauss–Seidel sweeps of a refined level before and after its parent's correction.
+    pub sweeps: usize,
+    /// Upper bound on cycles per solve.
+    pub max_cycles: usize,
+}
+
+impl<const D: usize> CompositePoisson<D> {
+    /// The solver for `hierarchy`, its base level periodic along the directions `periodic` marks
+    /// and closed (zero normal gradient) on the other sides.
+    pub fn new(hierarchy: Hierarchy<D>, periodic: [bool; D]) -> Self {
+        let base = Poisson::new(hierarchy.grid(0), periodic);
+        let fine_coef = (1..hierarchy.levels())
+            .map(|l| {
+                let g = hierarchy.grid(l);
+                std::array::from_fn(|_| vec![1.0; g.len()])
+            })
+            .collect();
+        let zeros: Vec<Vec<f64>> = (0..hierarchy.levels())
+            .map(|l| hierarchy.grid(l).zeros())
+            .collect();
+        Self {
+            b0: hierarchy.grid(0).zeros(),
+            e: zeros.clone(),
+            w: zeros,
+            hierarchy,
+            periodic,
+            base,
+            fine_coef,
+            sweeps: 2,
+            max_cycles: 50,
+        }
+    }
+
+    /// The hierarchy.
+    pub fn hierarchy(&self) -> &Hierarchy<D> {
+        &self.hierarchy
+    }
+
+    fn coef(&self, l: usize, d: usize) -> &[f64] {
+        if l == 0 {
+            self.base.coefficients(d)
+        } else {
+            &self.fine_coef[l - 1][d]
+        }
+    }
+
+    /// Fills the ghosts of every level of `x`, coarsest first: the base level's sides (periodic
+    /// images, or a copy of the cell inside for closed sides, whose faces carry no flux), then each
+    /// refined level's coarse–fine ghosts from its parent.
+    pub fn fill_ghosts(&self, x: &mut [Vec<f64>]) {
+        fill_sides(self.hierarchy.grid(0), self.periodic, &mut x[0]);
+        for l in 1..self.hierarchy.levels() {
+            let (parents, rest) = x.split_at_mut(l);
+            let h = &self.hierarchy;
+            fill_ghosts(
+                h.grid(l),
+                &mut rest[0],
+                h.grid(l - 1),
+                Some(&parents[l - 1]),
+                h.placement(l),
+            );
+        }
+    }
+
+    /// `out = A x`, the composite operator in integrated units (`Σ_faces F`, see the module
+    /// documentation) on every composite cell, 0 on covered cells; fills the ghosts of `x`.
+    pub fn apply(&self, x: &mut [Vec<f64>], out: &mut [Vec<f64>]) {
+        self.fill_ghosts(x);
+        for l in 0..self.hierarchy.levels() {
+            self.level_apply(l, &x[l], &mut out[l]);
+            if l + 1 < self.hierarchy.levels() {
+                self.replace_parent_faces(l, &x[l], &x[l + 1], &mut out[l]);
+            }
+            self.zero_covered(l, &mut out[l]);
+        }
+    }
+
+    /// Solves `A x = (s − s̄) V` on the composite grid from the initial guess in `x` until the
+    /// largest residual density `|s − s̄ − A x / V|` of a composite cell is at most `tol` (units of
+    /// `s`); `s̄` is the volume mean of `s` over the composite cells (the part of `s` the closed or
+    /// periodic problem can hold). Arrays are per level, of each level's padded length; on return
+    /// the covered cells of `x` hold the mean of their children and every ghost is filled.
+    pub fn solve(&mut self, x: &mut [Vec<f64>], s: &[Vec<f64>], tol: f64) -> SolveStats {
+        let mean = self.composite_mean(s);
+        let mut stats = SolveStats {
+            cycles: 0,
+            residual: self.residual(x, s, mean),
+            converged: false,
+        };
+        while stats.residual > tol && stats.cycles < self.max_cycles {
+            self.cycle();
+            for l in 0..self.hierarchy.levels() {
+                for (v, e) in x[l].iter_mut().zip(&self.e[l]) {
+                    *v += e;
+                }
+            }
+            stats.residual = self.residual(x, s, mean);
+            stats.cycles += 1;
+        }
+        stats.converged = stats.residual <= tol;
+        for l in (1..self.hierarchy.levels()).rev() {
+            let (parents, rest) = x.split_at_mut(l);
+            let h = &self.hierarchy;
+            restrict(
+                h.grid(l),
+                &rest[0],
+                h.grid(l - 1),
+                &mut parents[l - 1],
+                h.placement(l),
+                true,
+            );
+        }
+        self.fill_ghosts(x);
+        stats
+    }
+
+    /// The volume mean of `s` over the composite cells.
+    fn composite_mean(&self, s: &[Vec<f64>]) -> f64 {
+        let (mut sum, mut volume) = (0.0, 0.0);
+        for l in 0..self.hierarchy.levels() {
+            let g = self.hierarchy.grid(l);
+            let v = g.cell_volume();
+            let (lo, hi) = g.interior();
+            g.for_range(lo, hi, |i, p| {
+                if !self.hierarchy.covered(l, p) {
+                    sum += s[l][i] * v;
+                    volume += v;
+                }
+            });
+        }
+        sum / volume
+    }
+
+    /// Writes the composite residual `(s − mean) V − A x` into the working residual `w` and returns
+    /// its largest density over the composite cells.
+    fn residual(&mut self, x: &mut [Vec<f64>], s: &[Vec<f64>], mean: f64) -> f64 {
+        let mut w = std::mem::take(&mut self.w);
+        self.apply(x, &mut w);
+        let mut worst: f64 = 0.0;
+        for l in 0..self.hierarchy.levels() {
+            let g = self.hierarchy.grid(l);
+            let v = g.cell_volume();
+            let (lo, hi) = g.interior();
+            g.for_range(lo, hi, |i, p| {
+                if self.hierarchy.covered(l, p) {
+                    w[l][i] = 0.0;
+                } else {
+                    w[l][i] = (s[l][i] - mean) * v - w[l][i];
+                    worst = worst.max(w[l][i].abs() / v);
+                }
+            });
+        }
+        self.w = w;
+        worst
+    }
+
+    /// One correction cycle for the residual in `w`; the correction is left in `e`.
+    fn cycle(&mut self) {
+        let top = self.hierarchy.levels() - 1;
+        for e in &mut self.e {
+            e.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let mut e = std::mem::take(&mut self.e);
+        let mut w = std::mem::take(&mut self.w);
+        let mut rho = Vec::new();
+        for l in (1..=top).rev() {
+            for _ in 0..self.sweeps {
+                self.smooth(l, &mut e[l], &w[l], None);
+            }
+            let h = &self.hierarchy;
+            let (g, gc, pl) = (h.grid(l), h.grid(l - 1), h.placement(l));
+            fill_ghosts(g, &mut e[l], gc, None, pl);
+            rho.resize(g.len(), 0.0);
+            self.level_apply(l, &e[l], &mut rho);
+            for (r, wl) in rho.iter_mut().zip(&w[l]) {
+                *r = wl - *r;
+            }
+            restrict(g, &rho, gc, &mut w[l - 1], pl, false);
+            parent_fluxes(g, &e[l], &self.fine_coef[l - 1], gc, pl, |c, flux| {
+                w[l - 1][c] -= flux;
+            });
+        }
+        let g0 = self.hierarchy.grid(0).clone();
+        let k0 = g0.h.powi(D as i32 - 2);
+        let (lo, hi) = g0.interior();
+        let mut largest: f64 = 0.0;
+        g0.for_range(lo, hi, |i, _| {
+            self.b0[i] = w[0][i] / k0;
+            largest = largest.max(self.b0[i].abs());
+        });
+        if largest > 0.0 {
+            self.base.solve(&mut e[0], &mut self.b0, 1e-3 * largest);
+        }
+        fill_sides(&g0, self.periodic, &mut e[0]);
+        for l in 1..=top {
+            let (parents, rest) = e.split_at_mut(l);
+            let h = &self.hierarchy;
+            prolong_add(
+                h.grid(l),
+                &mut rest[0],
+                h.grid(l - 1),
+                &parents[l - 1],
+                h.placement(l),
+            );
+            for _ in 0..self.sweeps {
+                self.smooth(l, &mut rest[0], &w[l], Some(&parents[l - 1]));
+            }
+        }
+        self.e = e;
+        self.w = w;
+    }
+
+    /// One red–black Gauss–Seidel sweep of `A_l e = r` on refined level `l` (its own operator on
+    /// every cell of its box), the ghosts filled from the parent correction `parent` (zero if
+    /// `None`) before each colour.
+    fn smooth(&self, l: usize, e: &mut [f64], r: &[f64], parent: Option<&[f64]>) {
+        let h = &self.hierarchy;
+        let (g, gc, pl) = (h.grid(l), h.grid(l - 1), h.placement(l));
+        let k = g.h.powi(D as i32 - 2);
+        let coef = &self.fine_coef[l - 1];
+        let (lo, hi) = g.interior();
+        for colour in 0..2 {
+            fill_ghosts(g, e, gc, parent, pl);
+            g.for_range(lo, hi, |i, p| {
+                if p.iter().sum::<usize>() % 2 != colour {
+                    return;
+                }
+                let (mut diag, mut off) = (0.0, 0.0);
+                for d in 0..D {
+                    let s = g.stride[d];
+                    let (cl, ch) = (coef[d][i], coef[d][i + s]);
+                    diag += cl + ch;
+                    off += cl * e[i - s] + ch * e[i + s];
+                }
+                e[i] = (k * off - r[i]) / (k * diag);
+            });
+        }
+    }
+
+    /// `out = A_l x` with level `l`'s own faces on every interior cell of its box (ghosts of `x`
+    /// filled).
+    fn level_apply(&self, l: usize, x: &[f64], out: &mut [f64]) {
+        let g = self.hierarchy.grid(l);
+        let k = g.h.powi(D as i32 - 2);
+        let coef: [&[f64]; D] = std::array::from_fn(|d| self.coef(l, d));
+        let (lo, hi) = g.interior();
+        g.for_range(lo, hi, |i, _| {
+            let mut sum = 0.0;
+            for d in 0..D {
+                let s = g.stride[d];
+                sum += coef[d][i + s] * (x[i + s] - x[i]) + coef[d][i] * (x[i - s] - x[i]);
+            }
+            out[i] = k * sum;
+        });
+    }
+
+    /// In `out = A_l x` of level `l`, replaces the flux of every cell outside the box of level
+    /// `l + 1` through its face with a covered cell by the fine fluxes through that face (ghosts
+    /// of `fine` filled).
+    fn replace_parent_faces(&self, l: usize, x: &[f64], fine: &[f64], out: &mut [f64]) {
+        let h = &self.hierarchy;
+        let (g, gf, pl) = (h.grid(l), h.grid(l + 1), h.placement(l + 1));
+        let k = g.h.powi(D as i32 - 2);
+        parent_faces(g, pl, |d, c, n, face| {
+            out[c] -= k * self.coef(l, d)[face] * (x[n] - x[c]);
+        });
+        parent_fluxes(gf, fine, &self.fine_coef[l], g, pl, |c, flux| {
+            out[c] += flux
+        });
+    }
+
+    /// Sets the cells of level `l` that level `l + 1` covers to zero.
+    fn zero_covered(&self, l: usize, out: &mut [f64]) {
+        if l + 1 < self.hierarchy.levels() {
+            let g = self.hierarchy.grid(l);
+            let pl = self.hierarchy.placement(l + 1);
+            let lo = std::array::from_fn(|d| pl.lo[d] + GHOST);
+            let hi = std::array::from_fn(|d| pl.lo[d] + pl.size[d] + GHOST);
+            g.for_range(lo, hi, |i, _| out[i] = 0.0);
+        }
+    }
+}
+
+/// Fills the ghost layers of the base level's `x`: periodic images, or the value of the cell
+/// inside on a closed side.
+fn fill_sides<const D: usize>(g: &Grid<D>, periodic: [bool; D], x: &mut [f64]) {
+    for d in 0..D {
+        let (mut lo, mut hi) = ([0; D], g.padded);
+        let (n, s) = (g.n[d], g.stride[d]);
+        for layer in 0..GHOST {
+            for side in 0..2 {
+                let k = if side == 0 {
+                    GHOST - 1 - layer
+                } else {
+                    n + GHOST + layer
+                };
+                let source = match (periodic[d], side) {
+                    (true, 0) => k + n,
+                    (true, _) => k - n,
+                    (false, 0) => GHOST,
+                    (false, _) => n + GHOST - 1,
+                };
+                lo[d] = k;
+                hi[d] = k + 1;
+                g.for_range(lo, hi, |i, _| {
+                    x[i] = x[i - k * s + source * s];
+                });
+            }
+        }
+    }
+}

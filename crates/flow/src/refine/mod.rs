@@ -1,0 +1,10 @@
+//! Local refinement: nested levels of cells half the size of their parent's, placed around the
+//! bodies, and the composite-grid operators that couple them conservatively (docs/METHOD.md,
+//! "Refinement").
+
+pub mod coarse_fine;
+pub mod composite_poisson;
+pub mod hierarchy;
+
+pub use composite_poisson::CompositePoisson;
+pub use hierarchy::{Hierarchy, MARGIN, Placement};
