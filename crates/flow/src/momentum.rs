@@ -297,7 +297,7 @@ mod avx512 {
 
 /// The flux of [`flux_row`] through one face, the upwind cells chosen by a branch: the plain
 /// form, for single faces.
-fn face_flux(ua: &[f64], ub: &[f64], j: usize, sa: usize, sb: usize, nu_h: f64) -> f64 {
+pub(crate) fn face_flux(ua: &[f64], ub: &[f64], j: usize, sa: usize, sb: usize, nu_h: f64) -> f64 {
     let vel = 0.5 * (ub[j - sa] + ub[j]);
     let (lo, hi) = (ua[j - sb], ua[j]);
     let (far, up, down) = if vel > 0.0 {

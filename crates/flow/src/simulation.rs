@@ -74,7 +74,7 @@ impl FlowSettings {
         }
     }
 
-    fn validate(&self) -> Result<(), FlowError> {
+    pub(crate) fn validate(&self) -> Result<(), FlowError> {
         let check = |ok: bool, field: &str, allowed: &str, v: f64| {
             if ok && v.is_finite() {
                 Ok(())
