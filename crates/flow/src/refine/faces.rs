@@ -39,18 +39,17 @@ pub fn interpolate<const D: usize>(gc: &Grid<D>, uc: &[f64], a: usize, x: [f64; 
     v
 }
 
-/// Whether padded index `p` of component `a` is a face the refined level owns: inside its box or
-/// on it (normal faces at both ends along `a`).
+/// The padded range of the faces of component `a` the refined level owns along `d`: inside its
+/// box or on it (normal faces at both ends along `a`).
 #[inline]
-fn owned<const D: usize>(g: &Grid<D>, a: usize, p: [usize; D]) -> bool {
-    (0..D).all(|d| {
-        let top = g.n[d] + GHOST + usize::from(d == a);
-        p[d] >= GHOST && p[d] < top
-    })
+fn owned_range<const D: usize>(g: &Grid<D>, a: usize, d: usize) -> (usize, usize) {
+    (GHOST, g.n[d] + GHOST + usize::from(d == a))
 }
 
 /// Fills every ghost face of component `a` of the refined level (the whole padded shell outside
-/// its box) from the parent's `uc`.
+/// its box) from the parent's `uc`; the first layer of a component along the box faces it is
+/// parallel to takes the quadratic through the two fine faces inside and the parent's value
+/// outside (at h_c/2 from the face), as the pressure's ghosts do.
 pub fn fill_ghost_faces<const D: usize>(
     gf: &Grid<D>,
     uf: &mut [f64],
@@ -58,11 +57,21 @@ pub fn fill_ghost_faces<const D: usize>(
     gc: &Grid<D>,
     uc: &[f64],
 ) {
-    gf.for_range([0; D], gf.padded, |i, p| {
-        if !owned(gf, a, p) {
-            uf[i] = interpolate(gc, uc, a, gf.face(a, p));
+    // The shell as slabs: direction d's two slabs span the owned range along the directions
+    // before d and the whole padded extent along those after it, so every ghost face is visited
+    // once.
+    for d in 0..D {
+        let (first, top) = owned_range(gf, a, d);
+        for (from, to) in [(0, first), (top, gf.padded[d])] {
+            let mut lo = [0; D];
+            let mut hi = gf.padded;
+            for t in 0..d {
+                (lo[t], hi[t]) = owned_range(gf, a, t);
+            }
+            (lo[d], hi[d]) = (from, to);
+            gf.for_range(lo, hi, |i, p| uf[i] = interpolate(gc, uc, a, gf.face(a, p)));
         }
-    });
+    }
     for d in (0..D).filter(|&d| d != a) {
         let s = gf.stride[d];
         for side in 0..2 {
