@@ -1,0 +1,4 @@
+//! Local refinement: the composite-grid Poisson solver and flows on nested refined boxes.
+
+mod composite_flow;
+mod composite_poisson;
