@@ -13,7 +13,7 @@
 //! refluxing in time; the step is set by the finest cells, where a refined grid needs it anyway
 //! (docs/METHOD.md, "Refinement").
 
-use crate::boundary::{Boundaries, Side};
+use crate::boundary::{Boundaries, OutflowStart, Side};
 use crate::error::FlowError;
 use crate::grid::Grid;
 use crate::momentum::{Output, rhs, update_range};
@@ -49,13 +49,6 @@ impl<const D: usize> CompositeFlow<D> {
     ) -> Result<Self, FlowError> {
         settings.validate()?;
         bc.validate()?;
-        if bc.sides.iter().flatten().any(|s| *s == Side::Outflow) {
-            return Err(FlowError::invalid_text(
-                "boundaries",
-                "periodic, wall, slip or inflow sides on a refined grid",
-                "an outflow side",
-            ));
-        }
         let periodic = std::array::from_fn(|d| bc.is_periodic(d));
         let fields = |h: &Hierarchy<D>| -> Vec<[Vec<f64>; D]> {
             (0..h.levels())
@@ -143,6 +136,7 @@ impl<const D: usize> CompositeFlow<D> {
         let nu = self.settings.nu;
         std::mem::swap(&mut self.u, &mut self.u0);
         let h = self.poisson.hierarchy().clone();
+        let outflow = self.bc.outflow_start(h.grid(0), &self.u0[0]);
         let start: Vec<Vec<f64>> = (1..h.levels())
             .map(|l| box_values(&h, l, &self.u0[l - 1]))
             .collect();
@@ -156,6 +150,7 @@ impl<const D: usize> CompositeFlow<D> {
         }
         self.reflux(dt, false);
         self.advance_box_faces(&start, false);
+        self.outflow(&outflow, dt);
         self.synchronise();
         let s1 = self.project(dt);
         for l in 0..h.levels() {
@@ -166,6 +161,7 @@ impl<const D: usize> CompositeFlow<D> {
         self.reflux(0.5 * dt, true);
         std::mem::swap(&mut self.u, &mut self.u0);
         self.advance_box_faces(&start, true);
+        self.outflow(&outflow, dt);
         self.synchronise();
         let s2 = self.project(0.5 * dt);
         self.time += dt;
@@ -256,6 +252,16 @@ impl<const D: usize> CompositeFlow<D> {
                     &parents[l - 1][a],
                 );
             }
+        }
+    }
+
+    /// The convective outflow of the base level's outflow sides over a stage, from the step's
+    /// starting values `start` (the uniform solver's boundary code).
+    fn outflow(&mut self, start: &OutflowStart, dt: f64) {
+        if self.bc.sides.iter().flatten().any(|s| *s == Side::Outflow) {
+            let g = self.poisson.hierarchy().grid(0).clone();
+            self.fill_base();
+            self.bc.outflow(&g, &mut self.u[0], start, dt);
         }
     }
 

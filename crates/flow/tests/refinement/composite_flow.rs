@@ -86,6 +86,41 @@ fn a_uniform_stream_through_refined_boxes_stays_uniform_to_round_off() {
     check::<3>();
 }
 
+#[test]
+fn a_uniform_stream_from_an_inflow_to_an_outflow_through_refined_boxes_stays_uniform() {
+    use flow::{Inflow, Side};
+    fn check<const D: usize>() {
+        let mut velocity = [0.0; D];
+        velocity[0] = 1.0;
+        let mut bc = Boundaries::<D> {
+            sides: [[Side::Slip; 2]; D],
+        };
+        bc.sides[0] = [Side::Inflow(Inflow::Uniform { velocity }), Side::Outflow];
+        let h = nested::<D>(16, 3);
+        let finest = h.grid(2).h;
+        let settings = FlowSettings::new(0.05, 1.0, finest);
+        let mut f = CompositeFlow::new(h, bc, settings).unwrap();
+        f.set_velocity(|a, _| velocity[a]);
+        for _ in 0..10 {
+            f.step().unwrap();
+        }
+        let worst = (0..3)
+            .flat_map(|l| {
+                let g = f.hierarchy().grid(l).clone();
+                let (lo, hi) = g.interior();
+                let mut w: f64 = 0.0;
+                for (ua, va) in f.velocity(l).iter().zip(velocity) {
+                    g.for_range(lo, hi, |i, _| w = w.max((ua[i] - va).abs()));
+                }
+                [w]
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-12, "{D}D: {worst:e}");
+    }
+    check::<2>();
+    check::<3>();
+}
+
 fn taylor_green(nu: f64, t: f64) -> impl Fn(usize, [f64; 2]) -> f64 {
     move |a, x| {
         let decay = (-2.0 * nu * t).exp();
