@@ -70,6 +70,23 @@ fn a_bout_writes_series_summary_plots_pictures_and_a_gif() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert!(summary["tail_amplitude_L"].as_f64().unwrap() > 0.2);
+    // The summary's burst split is the last beat before the stop, against that beat's thrust
+    // (its last-cycle one is the coast's, where the thrust is near zero).
+    let (_, residual, beat_thrust) = speed_and_split(&out, 0.0, 0.1);
+    let reported = summary["last_burst_cycle_split_residual_N_m"]
+        .as_f64()
+        .unwrap();
+    let fraction = summary["last_burst_cycle_split_residual_of_thrust"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (reported - residual).abs() < 1e-9 * beat_thrust.abs(),
+        "{reported} against {residual}"
+    );
+    assert!(
+        (fraction - residual / beat_thrust).abs() < 1e-9,
+        "{fraction}"
+    );
     let col = |name: &str| header.split(',').position(|c| c == name).unwrap();
     let (t, uf, inertial) = (
         col("time_s"),

@@ -170,8 +170,15 @@ pub fn summary(series: &Series, case: &SwimCase, path: &Path) -> serde_json::Val
     let end = last.time;
     let split = split_residual(this.samples(), this.mass(), end - period, end);
     let late = (0.8 * end, end + 1.0);
-    let period = 1.0 / this.frequency();
     let burst_end = this.stop().min(end);
+    // The split over the last whole tail beat of the undulation (a bout's last burst cycle), where
+    // the thrust it is compared with is the burst's, not the coast's.
+    let burst_split = (burst_end >= period).then(|| {
+        let (a, b) = (burst_end - period, burst_end);
+        let residual = split_residual(this.samples(), this.mass(), a, b);
+        let thrust = this.mean_over(a, b, |k| this.samples()[k].thrust());
+        (residual, residual / thrust)
+    });
     let beta = |a: f64, b: f64| {
         let v = this.mean_over(a, b, |k| this.beta(k));
         if v.is_finite() { Some(v) } else { None }
@@ -198,6 +205,8 @@ pub fn summary(series: &Series, case: &SwimCase, path: &Path) -> serde_json::Val
         "last_cycle_mean_thrust_N_m": thrust.last(),
         "last_cycle_split_residual_N_m": split,
         "last_cycle_split_residual_of_thrust": split / thrust.last().copied().unwrap_or(f64::NAN),
+        "last_burst_cycle_split_residual_N_m": burst_split.map(|s| s.0),
+        "last_burst_cycle_split_residual_of_thrust": burst_split.map(|s| s.1),
         "distance_m": last.distance,
         "energy_J_m": last.energy,
         "energy_balance_J_m": last.energy_balance,
