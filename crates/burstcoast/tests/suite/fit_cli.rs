@@ -1,8 +1,8 @@
 //! `burstcoast database fit` end to end on synthetic databases: the files and plots written, the fitted
 //! rate, and the one-line error that writes nothing when the database has no burst time series.
 
-mod cli;
-mod synthetic;
+use crate::cli;
+use crate::synthetic;
 
 use cli::{burstcoast, scratch};
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! forward, held level by forces that stay small against its thrust), its outputs in 3D units, a
 //! killed run resumed to the same series, and 3D-only input refused by name.
 
-mod common;
+use crate::common;
 
 use common::{assert_refused, assert_same_files, run_ok, scratch, write_case};
 

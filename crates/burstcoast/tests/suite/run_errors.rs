@@ -1,7 +1,7 @@
 //! Bad input and failing runs: one-line messages naming the field, nothing written, and a
 //! divergence that stops the run while keeping its last good checkpoint.
 
-mod common;
+use crate::common;
 use common::{CHANNEL, run_err, run_ok, scratch, write_case};
 
 #[test]

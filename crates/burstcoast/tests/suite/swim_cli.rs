@@ -1,7 +1,7 @@
 //! `burstcoast run` on swimming cases: the outputs a bout writes, resuming a killed run, and bad
 //! input refused before anything is written.
 
-mod common;
+use crate::common;
 
 use common::{assert_refused, assert_same_files, run_err, run_ok, scratch, write_case};
 

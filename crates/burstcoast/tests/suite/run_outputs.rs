@@ -2,7 +2,7 @@
 //! bit for bit, and the VTK files read back (here by a small parser, and by the `vtk` package
 //! from PyPI through `tests/read_vtk.py` where it is installed).
 
-mod common;
+use crate::common;
 use common::{CHANNEL, run_ok, scratch, write_case};
 use std::path::{Path, PathBuf};
 

@@ -2,8 +2,8 @@
 //! external references or clashing ids, reachable and unreachable speeds, the surrogate without series,
 //! byte-identical reruns, and one-line errors that write nothing.
 
-mod cli;
-mod synthetic;
+use crate::cli;
+use crate::synthetic;
 
 use cli::{burstcoast, scratch};
 use std::collections::BTreeSet;

@@ -1,6 +1,6 @@
 //! `burstcoast gait` end to end: the JSON shape, the files written, and one-line errors that write nothing.
 
-mod cli;
+use crate::cli;
 
 use cli::{burstcoast, scratch};
 
