@@ -20,6 +20,7 @@
 use crate::grid::{GHOST, Grid};
 use crate::multigrid::{Poisson, SolveStats};
 use crate::refine::coarse_fine::{fill_ghosts, parent_faces, parent_fluxes, prolong_add, restrict};
+use crate::refine::faces::restrict_faces;
 use crate::refine::hierarchy::Hierarchy;
 
 /// The composite-grid Poisson solver for one hierarchy and its base level's sides.
@@ -69,6 +70,59 @@ impl<const D: usize> CompositePoisson<D> {
     /// The hierarchy.
     pub fn hierarchy(&self) -> &Hierarchy<D> {
         &self.hierarchy
+    }
+
+    /// Sets the face coefficients of the finest level — 1 everywhere, then `value` at each
+    /// `(flat index, value)` that `overrides(d)` lists for the faces normal to `d` (the fluid
+    /// fraction μ₀ of faces near a prescribed body) — and gives every parent face under a box the
+    /// mean of the fine faces it holds, down to the base level, whose multigrid takes them as its
+    /// own overrides. Outside the finest box every face keeps coefficient 1, so a body's fluid
+    /// fraction must be 1 on the box's faces (its kernel inside the box).
+    pub fn set_coefficients<I>(&mut self, mut overrides: impl FnMut(usize) -> I)
+    where
+        I: IntoIterator<Item = (usize, f64)>,
+    {
+        let top = self.hierarchy.levels() - 1;
+        if top == 0 {
+            self.base.set_coefficients(overrides);
+            return;
+        }
+        for d in 0..D {
+            let c = &mut self.fine_coef[top - 1][d];
+            c.iter_mut().for_each(|v| *v = 1.0);
+            for (i, v) in overrides(d) {
+                c[i] = v;
+            }
+        }
+        for l in (2..=top).rev() {
+            let (parents, rest) = self.fine_coef.split_at_mut(l - 1);
+            let h = &self.hierarchy;
+            for d in 0..D {
+                parents[l - 2][d].iter_mut().for_each(|v| *v = 1.0);
+                restrict_faces(
+                    h.grid(l),
+                    &rest[0][d],
+                    d,
+                    h.grid(l - 1),
+                    &mut parents[l - 2][d],
+                    h.placement(l),
+                );
+            }
+        }
+        let h = &self.hierarchy;
+        let (g1, g0, pl) = (h.grid(1), h.grid(0), h.placement(1));
+        let lists: [Vec<(usize, f64)>; D] = std::array::from_fn(|d| {
+            let mut under = g0.zeros();
+            under.iter_mut().for_each(|v| *v = 1.0);
+            restrict_faces(g1, &self.fine_coef[0][d], d, g0, &mut under, pl);
+            under
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| **v != 1.0)
+                .map(|(i, v)| (i, *v))
+                .collect()
+        });
+        self.base.set_coefficients(|d| lists[d].clone());
     }
 
     fn coef(&self, l: usize, d: usize) -> &[f64] {

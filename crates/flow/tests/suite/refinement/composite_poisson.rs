@@ -160,6 +160,68 @@ fn a_bump_inside_the_finest_box_is_solved_as_well_as_on_the_uniform_fine_grid_in
     bump_converges::<3>([16, 32]);
 }
 
+/// A coefficient falling smoothly from 1 to `MU_IN` inside a disc of radius 0.06 about the finest
+/// box's centre (width 0.01: 1 − μ is below 5e-6 on the box's faces), and `∇·(μ∇p)` of `bump`
+/// (both radial about the same centre: `μ ∇²p + μ'(r) ∂p/∂r`).
+const MU_IN: f64 = 1e-2;
+fn radius(x: [f64; 2]) -> f64 {
+    let c = finest_centre::<2>();
+    ((x[0] - c[0]).powi(2) + (x[1] - c[1]).powi(2)).sqrt()
+}
+fn coefficient(x: [f64; 2]) -> f64 {
+    1.0 - (1.0 - MU_IN) * 0.5 * (1.0 - ((radius(x) - 0.06) / 0.01).tanh())
+}
+fn coefficient_source(x: [f64; 2]) -> f64 {
+    let r = radius(x);
+    let dmu = (1.0 - MU_IN) * 0.5 / ((r - 0.06) / 0.01).cosh().powi(2) / 0.01;
+    let dp = -2.0 * r / (SIGMA * SIGMA) * bump(x);
+    coefficient(x) * bump_laplacian(x) + dmu * dp
+}
+
+/// The error of the variable-coefficient problem on `h`, its coefficient set on the finest level.
+fn coefficient_error(h: Hierarchy<2>) -> (f64, usize) {
+    let s = field(&h, coefficient_source);
+    let mut x = field(&h, |_| 0.0);
+    let mut solver = CompositePoisson::new(h.clone(), [false; 2]);
+    let g = h.grid(h.levels() - 1).clone();
+    // Interior faces only: the sides of a uniform grid are closed, the box faces of a refined one
+    // carry 1 (the coefficient is within 5e-6 of it there).
+    solver.set_coefficients(|d| {
+        let (mut lo, hi) = g.interior();
+        lo[d] += 1;
+        let mut list = Vec::new();
+        g.for_range(lo, hi, |i, p| list.push((i, coefficient(g.face(d, p)))));
+        list
+    });
+    let stats = solver.solve(&mut x, &s, 1e-9);
+    assert!(stats.converged, "{stats:?}");
+    (composite_error(&h, &x, bump), stats.cycles)
+}
+
+#[test]
+fn a_body_coefficient_in_the_finest_box_is_solved_as_well_as_on_the_uniform_fine_grid() {
+    let mut errors = Vec::new();
+    for n in [32, 64] {
+        let (refined, cycles) = coefficient_error(nested::<2>(n, 3));
+        let m = 4 * n;
+        let uniform = Hierarchy::new(
+            Grid::<2>::new([m; 2], 1.0 / m as f64, [0.0; 2]).unwrap(),
+            &[],
+        )
+        .unwrap();
+        let (fine, _) = coefficient_error(uniform);
+        println!("n {n}: refined {refined:.3e} ({cycles} cycles), uniform fine {fine:.3e}");
+        assert!(
+            refined <= 1.02 * fine,
+            "n {n}: {refined:e} against {fine:e}"
+        );
+        errors.push(refined);
+    }
+    let order = f64::log2(errors[0] / errors[1]);
+    println!("  order {order:.3}");
+    assert!(order >= 1.9, "order {order}");
+}
+
 #[test]
 fn composite_fluxes_cancel_over_the_whole_grid() {
     fn check<const D: usize>(periodic: [bool; D]) {
