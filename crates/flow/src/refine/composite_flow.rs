@@ -22,7 +22,7 @@ use crate::refine::composite_poisson::CompositePoisson;
 use crate::refine::faces::{fill_ghost_faces, for_box_faces, interpolate, restrict_faces};
 use crate::refine::hierarchy::Hierarchy;
 use crate::refine::reflux;
-use crate::simulation::{FlowSettings, StepStats};
+use crate::simulation::{FlowSettings, StepStats, Unconverged};
 
 /// The state of a flow on a composite grid (no bodies yet).
 pub struct CompositeFlow<const D: usize> {
@@ -124,13 +124,37 @@ impl<const D: usize> CompositeFlow<D> {
         self.dt = self.next_dt().unwrap_or(self.settings.dt_max);
     }
 
-    /// Projects the current field (e.g. an initial condition that is not divergence-free).
-    pub fn project_velocity(&mut self) -> SolveStats {
+    /// Projects the current field (e.g. an initial condition that is not divergence-free); fails
+    /// like a step on a solve that misses its tolerance.
+    pub fn project_velocity(&mut self) -> Result<SolveStats, FlowError> {
         let dt = self.dt;
-        self.project(dt)
+        let stats = self.project(dt);
+        self.check_solve(1, stats, dt)?;
+        Ok(stats)
     }
 
-    /// Advances one time step; fails if the velocity stops being finite.
+    /// Fails with [`FlowError::Unconverged`] when the solve of `stage` (a projection with time
+    /// factor `dt`) stopped above its tolerance and the settings do not allow going on.
+    fn check_solve(&self, stage: usize, stats: SolveStats, dt: f64) -> Result<(), FlowError> {
+        if stats.converged || self.settings.on_unconverged == Unconverged::Warn {
+            return Ok(());
+        }
+        // The composite residual is a divergence per unit time (see `project`).
+        let h = self.poisson.hierarchy();
+        let finest = h.grid(h.levels() - 1).h;
+        let scale = self.settings.velocity_scale / (finest * dt);
+        Err(FlowError::Unconverged {
+            step: self.steps + 1,
+            time: self.time,
+            stage,
+            cycles: stats.cycles,
+            divergence: stats.residual / scale,
+            tolerance: self.settings.pressure_tolerance,
+        })
+    }
+
+    /// Advances one time step; fails if the velocity stops being finite or, unless the settings
+    /// allow it, a pressure solve stops above its tolerance.
     pub fn step(&mut self) -> Result<StepStats, FlowError> {
         let dt = self.dt;
         let nu = self.settings.nu;
@@ -153,6 +177,7 @@ impl<const D: usize> CompositeFlow<D> {
         self.outflow(&outflow, dt);
         self.synchronise();
         let s1 = self.project(dt);
+        self.check_solve(1, s1, dt)?;
         for l in 0..h.levels() {
             let bc = if l == 0 { &self.bc } else { &self.inner };
             let average = Output::AverageInPlace { dt };
@@ -164,6 +189,7 @@ impl<const D: usize> CompositeFlow<D> {
         self.outflow(&outflow, dt);
         self.synchronise();
         let s2 = self.project(0.5 * dt);
+        self.check_solve(2, s2, 0.5 * dt)?;
         self.time += dt;
         self.steps += 1;
         self.dt = self.next_dt()?;

@@ -121,6 +121,31 @@ fn a_uniform_stream_from_an_inflow_to_an_outflow_through_refined_boxes_stays_uni
     check::<3>();
 }
 
+#[test]
+fn a_composite_pressure_solve_that_misses_its_tolerance_stops_the_step_unless_allowed() {
+    use flow::{FlowError, Unconverged};
+    let run = |warn: bool| {
+        let h = nested::<2>(16, 3);
+        let finest = h.grid(2).h;
+        let mut settings = FlowSettings::new(0.05, 1.0, finest);
+        // A tolerance below round-off can never be met within the cycle cap.
+        settings.pressure_tolerance = 1e-17;
+        if warn {
+            settings.on_unconverged = Unconverged::Warn;
+        }
+        let mut f = CompositeFlow::new(h, Boundaries::periodic(), settings).unwrap();
+        f.set_velocity(taylor_green(0.05, 0.0));
+        f.step()
+    };
+    let e = run(false).unwrap_err();
+    assert!(matches!(e, FlowError::Unconverged { stage: 1, .. }), "{e}");
+    assert!(
+        e.to_string().starts_with("numerics.pressure_tolerance:"),
+        "{e}"
+    );
+    assert_eq!(run(true).unwrap().unconverged(), 2);
+}
+
 fn taylor_green(nu: f64, t: f64) -> impl Fn(usize, [f64; 2]) -> f64 {
     move |a, x| {
         let decay = (-2.0 * nu * t).exp();
