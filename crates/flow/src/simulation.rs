@@ -74,6 +74,30 @@ impl FlowSettings {
         }
     }
 
+    /// Fails with [`FlowError::Unconverged`] when a solve (`stats`) of `stage` of `step` stopped
+    /// above its tolerance and these settings do not allow going on; `scale` turns its residual
+    /// into the dimensionless divergence `max|∇·u| h / U`.
+    pub(crate) fn check_solve(
+        &self,
+        step: u64,
+        time: f64,
+        stage: usize,
+        stats: SolveStats,
+        scale: f64,
+    ) -> Result<(), FlowError> {
+        if stats.converged || self.on_unconverged == Unconverged::Warn {
+            return Ok(());
+        }
+        Err(FlowError::Unconverged {
+            step,
+            time,
+            stage,
+            cycles: stats.cycles,
+            divergence: stats.residual / scale,
+            tolerance: self.pressure_tolerance,
+        })
+    }
+
     pub(crate) fn validate(&self) -> Result<(), FlowError> {
         let check = |ok: bool, field: &str, allowed: &str, v: f64| {
             if ok && v.is_finite() {
@@ -478,42 +502,21 @@ impl<const D: usize> Simulation<D> {
     /// Fails with [`FlowError::Unconverged`] when the solve of `stage` (a projection with time
     /// factor `dt`) stopped above its tolerance and the settings do not allow going on.
     fn check_solve(&self, stage: usize, stats: SolveStats, dt: f64) -> Result<(), FlowError> {
-        if stats.converged || self.settings.on_unconverged == Unconverged::Warn {
-            return Ok(());
-        }
         // The solve's residual is the divergence times h/Δt in integrated units (see `project`).
         let scale = self.settings.velocity_scale * self.grid.h / dt;
-        Err(FlowError::Unconverged {
-            step: self.steps + 1,
-            time: self.time,
-            stage,
-            cycles: stats.cycles,
-            divergence: stats.residual / scale,
-            tolerance: self.settings.pressure_tolerance,
-        })
+        self.settings
+            .check_solve(self.steps + 1, self.time, stage, stats, scale)
     }
 
     /// The next time step from the CFL and viscous limits; fails if the velocity is no longer finite.
     fn next_dt(&self) -> Result<f64, FlowError> {
         let g = &self.grid;
         let (lo, hi) = g.interior();
-        let u = &self.u;
-        let speed = |i: usize| {
-            let mut s = 0.0;
-            for (d, ud) in u.iter().enumerate() {
-                s += 0.5 * (at(ud, i).abs() + at(ud, i + g.stride[d]).abs());
-            }
-            s
-        };
-        let umax = par_max(g, lo, hi, |i| {
-            let s = speed(i);
-            if s.is_finite() { s } else { f64::INFINITY }
-        });
+        let umax = max_speed(g, &self.u);
         if !umax.is_finite() || umax > 1e3 * self.settings.velocity_scale {
             let mut worst = (0, f64::NEG_INFINITY);
             g.for_range(lo, hi, |i, _| {
-                let s = speed(i);
-                let s = if s.is_finite() { s } else { f64::INFINITY };
+                let s = cell_speed(g, &self.u, i);
                 if s > worst.1 {
                     worst = (i, s);
                 }
@@ -748,6 +751,22 @@ fn bodies_inside<const D: usize>(
         }
     }
     Ok(())
+}
+
+/// `Σ_d |u_d|` at cell `i` (each component the mean of its two faces), infinite where it is not
+/// finite.
+pub(crate) fn cell_speed<const D: usize>(g: &Grid<D>, u: &[Vec<f64>; D], i: usize) -> f64 {
+    let mut s = 0.0;
+    for (d, ud) in u.iter().enumerate() {
+        s += 0.5 * (at(ud, i).abs() + at(ud, i + g.stride[d]).abs());
+    }
+    if s.is_finite() { s } else { f64::INFINITY }
+}
+
+/// The largest [`cell_speed`] over the interior of `g`.
+pub(crate) fn max_speed<const D: usize>(g: &Grid<D>, u: &[Vec<f64>; D]) -> f64 {
+    let (lo, hi) = g.interior();
+    par_max(g, lo, hi, |i| cell_speed(g, u, i))
 }
 
 /// The BDIM blend of component `a` at `face` for the predicted velocity `pred(flat index)`, with

@@ -15,14 +15,13 @@
 
 use crate::boundary::{Boundaries, OutflowStart, Side};
 use crate::error::FlowError;
-use crate::grid::Grid;
 use crate::momentum::{Output, rhs, update_range};
 use crate::multigrid::SolveStats;
 use crate::refine::composite_poisson::CompositePoisson;
 use crate::refine::faces::{fill_ghost_faces, for_box_faces, interpolate, restrict_faces};
 use crate::refine::hierarchy::Hierarchy;
 use crate::refine::reflux;
-use crate::simulation::{FlowSettings, StepStats, Unconverged};
+use crate::simulation::{FlowSettings, StepStats, max_speed};
 
 /// The state of a flow on a composite grid (no bodies yet).
 pub struct CompositeFlow<const D: usize> {
@@ -136,21 +135,12 @@ impl<const D: usize> CompositeFlow<D> {
     /// Fails with [`FlowError::Unconverged`] when the solve of `stage` (a projection with time
     /// factor `dt`) stopped above its tolerance and the settings do not allow going on.
     fn check_solve(&self, stage: usize, stats: SolveStats, dt: f64) -> Result<(), FlowError> {
-        if stats.converged || self.settings.on_unconverged == Unconverged::Warn {
-            return Ok(());
-        }
         // The composite residual is a divergence per unit time (see `project`).
         let h = self.poisson.hierarchy();
         let finest = h.grid(h.levels() - 1).h;
         let scale = self.settings.velocity_scale / (finest * dt);
-        Err(FlowError::Unconverged {
-            step: self.steps + 1,
-            time: self.time,
-            stage,
-            cycles: stats.cycles,
-            divergence: stats.residual / scale,
-            tolerance: self.settings.pressure_tolerance,
-        })
+        self.settings
+            .check_solve(self.steps + 1, self.time, stage, stats, scale)
     }
 
     /// Advances one time step; fails if the velocity stops being finite or, unless the settings
@@ -369,7 +359,7 @@ impl<const D: usize> CompositeFlow<D> {
         let mut dt = s.dt_max;
         for l in 0..h.levels() {
             let g = h.grid(l);
-            let umax = level_speed(g, &self.u[l]);
+            let umax = max_speed(g, &self.u[l]);
             if !umax.is_finite() || umax > 1e3 * s.velocity_scale {
                 return Err(FlowError::Diverged {
                     step: self.steps,
@@ -401,22 +391,4 @@ fn box_values<const D: usize>(h: &Hierarchy<D>, l: usize, parent: &[Vec<f64>; D]
         });
     }
     out
-}
-
-/// The largest `Σ_d |u_d|` (cell-centred means) over the interior of one level.
-fn level_speed<const D: usize>(g: &Grid<D>, u: &[Vec<f64>; D]) -> f64 {
-    let (lo, hi) = g.interior();
-    let mut umax: f64 = 0.0;
-    g.for_range(lo, hi, |i, _| {
-        let mut s = 0.0;
-        for (d, ud) in u.iter().enumerate() {
-            s += 0.5 * (ud[i].abs() + ud[i + g.stride[d]].abs());
-        }
-        umax = if s.is_finite() {
-            umax.max(s)
-        } else {
-            f64::INFINITY
-        };
-    });
-    umax
 }

@@ -17,7 +17,8 @@
 //! the linear interpolation of its parent's correction and is smoothed again with the parent
 //! correction behind its ghosts. The composite residual is measured after each cycle.
 
-use crate::grid::{GHOST, Grid};
+use crate::boundary::{Boundaries, Side};
+use crate::grid::GHOST;
 use crate::multigrid::{Poisson, SolveStats};
 use crate::refine::coarse_fine::{fill_ghosts, parent_faces, parent_fluxes, prolong_add, restrict};
 use crate::refine::faces::restrict_faces;
@@ -26,7 +27,8 @@ use crate::refine::hierarchy::Hierarchy;
 /// The composite-grid Poisson solver for one hierarchy and its base level's sides.
 pub struct CompositePoisson<const D: usize> {
     hierarchy: Hierarchy<D>,
-    periodic: [bool; D],
+    /// The base level's sides for its ghost fills: periodic, or closed (zero normal gradient).
+    sides: Boundaries<D>,
     base: Poisson<D>,
     /// Face coefficients of levels 1 and up (1 on every face of the box and inside it).
     fine_coef: Vec<[Vec<f64>; D]>,
@@ -59,7 +61,9 @@ impl<const D: usize> CompositePoisson<D> {
             e: zeros.clone(),
             w: zeros,
             hierarchy,
-            periodic,
+            sides: Boundaries {
+                sides: periodic.map(|p| [if p { Side::Periodic } else { Side::Slip }; 2]),
+            },
             base,
             fine_coef,
             sweeps: 2,
@@ -137,7 +141,7 @@ impl<const D: usize> CompositePoisson<D> {
     /// images, or a copy of the cell inside for closed sides, whose faces carry no flux), then each
     /// refined level's coarse–fine ghosts from its parent.
     pub fn fill_ghosts(&self, x: &mut [Vec<f64>]) {
-        fill_sides(self.hierarchy.grid(0), self.periodic, &mut x[0]);
+        self.sides.fill_scalar(self.hierarchy.grid(0), &mut x[0]);
         for l in 1..self.hierarchy.levels() {
             let (parents, rest) = x.split_at_mut(l);
             let h = &self.hierarchy;
@@ -280,7 +284,7 @@ impl<const D: usize> CompositePoisson<D> {
         if largest > 0.0 {
             self.base.solve(&mut e[0], &mut self.b0, 1e-3 * largest);
         }
-        fill_sides(&g0, self.periodic, &mut e[0]);
+        self.sides.fill_scalar(&g0, &mut e[0]);
         for l in 1..=top {
             let (parents, rest) = e.split_at_mut(l);
             let h = &self.hierarchy;
@@ -366,35 +370,6 @@ impl<const D: usize> CompositePoisson<D> {
             let lo = std::array::from_fn(|d| pl.lo[d] + GHOST);
             let hi = std::array::from_fn(|d| pl.lo[d] + pl.size[d] + GHOST);
             g.for_range(lo, hi, |i, _| out[i] = 0.0);
-        }
-    }
-}
-
-/// Fills the ghost layers of the base level's `x`: periodic images, or the value of the cell
-/// inside on a closed side.
-fn fill_sides<const D: usize>(g: &Grid<D>, periodic: [bool; D], x: &mut [f64]) {
-    for d in 0..D {
-        let (mut lo, mut hi) = ([0; D], g.padded);
-        let (n, s) = (g.n[d], g.stride[d]);
-        for layer in 0..GHOST {
-            for side in 0..2 {
-                let k = if side == 0 {
-                    GHOST - 1 - layer
-                } else {
-                    n + GHOST + layer
-                };
-                let source = match (periodic[d], side) {
-                    (true, 0) => k + n,
-                    (true, _) => k - n,
-                    (false, 0) => GHOST,
-                    (false, _) => n + GHOST - 1,
-                };
-                lo[d] = k;
-                hi[d] = k + 1;
-                g.for_range(lo, hi, |i, _| {
-                    x[i] = x[i - k * s + source * s];
-                });
-            }
         }
     }
 }

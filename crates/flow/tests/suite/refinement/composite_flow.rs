@@ -4,16 +4,12 @@
 //! term is a gradient) converge at second order.
 
 use flow::refine::{CompositeFlow, Hierarchy};
-use flow::{Boundaries, FlowSettings, Grid};
+use flow::{Boundaries, FlowSettings};
 use std::f64::consts::PI;
 
-/// `levels` levels on `[0, 2π]^D` with `n` base cells per direction, each box covering half of
-/// its parent per direction, shifted by `d/16` of it along direction `d`.
+/// [`super::nested`] on `[0, 2π]^D`.
 fn nested<const D: usize>(n: usize, levels: usize) -> Hierarchy<D> {
-    let base = Grid::<D>::new([n; D], 2.0 * PI / n as f64, [0.0; D]).unwrap();
-    let lo = std::array::from_fn(|d| n / 4 + d * n / 16);
-    let hi = std::array::from_fn(|d| n / 4 + d * n / 16 + n / 2);
-    Hierarchy::new(base, &vec![(lo, hi); levels - 1]).unwrap()
+    super::nested(n, levels, 2.0 * PI)
 }
 
 fn flow<const D: usize>(h: Hierarchy<D>, nu: f64) -> CompositeFlow<D> {

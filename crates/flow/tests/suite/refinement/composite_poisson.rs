@@ -8,15 +8,9 @@ use flow::multigrid::Poisson;
 use flow::refine::{CompositePoisson, Hierarchy};
 use std::f64::consts::PI;
 
-/// A hierarchy on the unit box with `n` base cells per direction and `levels − 1` boxes, each
-/// covering half of its parent level per direction, shifted by `d/16` of it along direction `d` so
-/// that the boxes are not symmetric about the centre.
+/// [`super::nested`] on the unit box.
 fn nested<const D: usize>(n: usize, levels: usize) -> Hierarchy<D> {
-    let base = Grid::<D>::new([n; D], 1.0 / n as f64, [0.0; D]).unwrap();
-    // Every level has n cells per direction: half of its parent's, refined.
-    let lo = std::array::from_fn(|d| n / 4 + d * n / 16);
-    let hi = std::array::from_fn(|d| n / 4 + d * n / 16 + n / 2);
-    Hierarchy::new(base, &vec![(lo, hi); levels - 1]).unwrap()
+    super::nested(n, levels, 1.0)
 }
 
 fn field<const D: usize>(h: &Hierarchy<D>, f: impl Fn([f64; D]) -> f64) -> Vec<Vec<f64>> {
