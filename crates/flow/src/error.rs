@@ -63,7 +63,7 @@ pub enum FlowError {
     /// it moved there), or its bounds are not finite; periodic sides count too, since a body that
     /// crossed one would lose the part beyond it.
     #[error(
-        "bodies[{body}]: at step {step}, t = {time:.6e}, its extent {extent} in {axis} is not inside the domain [{low}, {high}] clear of the sides by the kernel width (a body may not leave the box nor cross a periodic side)"
+        "bodies[{body}]: at step {step}, t = {time:.6e}, its extent {extent} in {axis} is not inside the {region} [{low}, {high}] clear of its sides by the kernel width (a body may not leave the box nor cross a periodic side)"
     )]
     BodyOutside {
         /// Index of the body.
@@ -80,6 +80,8 @@ pub enum FlowError {
         low: f64,
         /// High end.
         high: f64,
+        /// What it must lie in: the domain, or the finest refined box.
+        region: &'static str,
     },
 }
 

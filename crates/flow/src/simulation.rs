@@ -19,6 +19,8 @@ use crate::grid::Grid;
 use crate::kernels::{at, par_fill, par_max};
 use crate::momentum::{Output, rate_at, rhs, update_range};
 use crate::multigrid::{Poisson, SolveStats};
+use crate::refine::levels::{self, LevelVelocity};
+use crate::refine::{CompositePoisson, Hierarchy};
 use crate::rigid::{Freedom, MomentumSystem, RigidVelocity, blend_of_rigid};
 
 /// Physical and numerical settings of a flow.
@@ -174,21 +176,34 @@ impl StepStats {
     }
 }
 
-/// The state of a flow and its bodies.
+/// The pressure solver: the uniform multigrid for a single level, the composite-grid solver for
+/// refined levels.
+enum Pressure<const D: usize> {
+    Uniform(Poisson<D>),
+    Composite(CompositePoisson<D>),
+}
+
+/// The state of a flow and its bodies, on one uniform grid or a stack of nested refined levels
+/// ([`Hierarchy`]) whose finest level holds the bodies.
 pub struct Simulation<const D: usize> {
+    hierarchy: Hierarchy<D>,
+    /// The finest level's grid, where the bodies, their blend and their forces live.
     grid: Grid<D>,
     bc: Boundaries<D>,
+    /// The sides a refined level's kernels see: none periodic, so its box faces are not advanced.
+    inner: Boundaries<D>,
     settings: FlowSettings,
     bodies: Vec<Box<dyn Body<D>>>,
     immersed: Option<Immersed<D>>,
     moving: bool,
     free: Vec<Option<Freedom>>,
     rigid: Vec<Option<RigidVelocity<D>>>,
-    poisson: Poisson<D>,
-    u: [Vec<f64>; D],
-    u0: [Vec<f64>; D],
-    p: Vec<f64>,
-    source: Vec<f64>,
+    pressure: Pressure<D>,
+    /// Velocity of every level, coarsest first, and the step's starting copy.
+    u: LevelVelocity<D>,
+    u0: LevelVelocity<D>,
+    p: Vec<Vec<f64>>,
+    source: Vec<Vec<f64>>,
     time: f64,
     dt: f64,
     steps: u64,
@@ -196,9 +211,9 @@ pub struct Simulation<const D: usize> {
 }
 
 impl<const D: usize> Simulation<D> {
-    /// Builds a flow at rest at t = 0; bodies must lie inside the box, and the grid must fit in the
-    /// memory the machine has available ([`crate::memory`]), which is checked before anything is
-    /// allocated.
+    /// Builds a flow at rest at t = 0 on one uniform grid; bodies must lie inside the box, and the
+    /// grid must fit in the memory the machine has available ([`crate::memory`]), which is checked
+    /// before anything is allocated.
     pub fn new(
         grid: Grid<D>,
         bc: Boundaries<D>,
@@ -206,64 +221,109 @@ impl<const D: usize> Simulation<D> {
         bodies: Vec<Box<dyn Body<D>>>,
         moving: bool,
     ) -> Result<Self, FlowError> {
+        Self::refined(Hierarchy::new(grid, &[])?, bc, settings, bodies, moving)
+    }
+
+    /// [`Simulation::new`] on the levels of `hierarchy`, the base level bounded by `bc`: the bodies
+    /// must lie inside the finest level's box, clear of its sides by the kernel half-width and two
+    /// cells, and their forces, blend and free coupling are those of the finest level.
+    pub fn refined(
+        hierarchy: Hierarchy<D>,
+        bc: Boundaries<D>,
+        settings: FlowSettings,
+        bodies: Vec<Box<dyn Body<D>>>,
+        moving: bool,
+    ) -> Result<Self, FlowError> {
         settings.validate()?;
         bc.validate()?;
-        if let Some(&m) = grid.n.iter().find(|&&m| m < 4) {
+        let base = hierarchy.grid(0);
+        if let Some(&m) = base.n.iter().find(|&&m| m < 4) {
             return Err(FlowError::invalid(
                 "grid.cells",
                 "at least 4 cells per direction",
                 m as f64,
             ));
         }
-        let needed = crate::memory::simulation_bytes(&grid);
+        let levels = hierarchy.levels();
+        let needed: f64 = (0..levels)
+            .map(|l| crate::memory::simulation_bytes(hierarchy.grid(l)))
+            .sum();
         if let Some(available) = crate::memory::available_bytes()
             && needed > available
         {
             const GIB: f64 = (1u64 << 30) as f64;
             return Err(FlowError::OutOfMemory {
-                cells: format!("{:?}", grid.n),
+                cells: format!("{:?}", base.n),
                 needed_gib: needed / GIB,
                 available_gib: available / GIB,
             });
         }
-        bodies_inside(&grid, &bodies, 0.0, settings.kernel_width * grid.h, 0)?;
+        let grid = hierarchy.grid(levels - 1).clone();
         let periodic = std::array::from_fn(|d| bc.is_periodic(d));
-        let poisson = Poisson::new(&grid, periodic);
-        let z = grid.zeros();
+        let pressure = if levels == 1 {
+            Pressure::Uniform(Poisson::new(base, periodic))
+        } else {
+            Pressure::Composite(CompositePoisson::new(hierarchy.clone(), periodic))
+        };
+        let fields: LevelVelocity<D> = (0..levels)
+            .map(|l| std::array::from_fn(|_| hierarchy.grid(l).zeros()))
+            .collect();
+        let scalars: Vec<Vec<f64>> = (0..levels).map(|l| hierarchy.grid(l).zeros()).collect();
         let mut sim = Self {
-            u: std::array::from_fn(|_| z.clone()),
-            u0: std::array::from_fn(|_| z.clone()),
-            p: z.clone(),
-            source: z,
+            u: fields.clone(),
+            u0: fields,
+            p: scalars.clone(),
+            source: scalars,
             dt: settings.dt_max,
+            hierarchy,
             grid,
             bc,
+            inner: Boundaries {
+                sides: [[Side::Slip; 2]; D],
+            },
             settings,
             free: vec![None; bodies.len()],
             rigid: vec![None; bodies.len()],
             bodies,
             immersed: None,
             moving,
-            poisson,
+            pressure,
             time: 0.0,
             steps: 0,
             last: StepStats::default(),
         };
+        sim.check_inside(0.0)?;
         sim.measure(0.0)?;
-        sim.fill_boundaries();
+        sim.synchronise();
         Ok(sim)
     }
 
-    /// Sets the velocity from `f(component, position)` (e.g. an initial condition) and re-imposes the
-    /// boundary conditions; the field is not projected.
+    /// Index of the finest level.
+    fn top(&self) -> usize {
+        self.u.len() - 1
+    }
+
+    /// The sides level `l`'s kernels see: the domain's for the base level, closed ones for a
+    /// refined level (its box faces advance with [`levels::advance_box_faces`]).
+    fn sides(&self, l: usize) -> &Boundaries<D> {
+        if l == 0 { &self.bc } else { &self.inner }
+    }
+
+    /// Sets the velocity of every level from `f(component, position)` (e.g. an initial condition),
+    /// brings the levels into agreement and re-imposes the boundary conditions; the field is not
+    /// projected.
     pub fn set_velocity(&mut self, f: impl Fn(usize, [f64; D]) -> f64 + Sync) {
-        let g = self.grid.clone();
-        for a in 0..D {
-            let (lo, mut hi) = g.interior();
-            hi[a] += 1;
-            par_fill(&g, &mut self.u[a], lo, hi, |i| f(a, g.face(a, g.unflat(i))));
+        for l in 0..self.u.len() {
+            let g = self.hierarchy.grid(l);
+            for a in 0..D {
+                let (lo, mut hi) = g.interior();
+                hi[a] += 1;
+                par_fill(g, &mut self.u[l][a], lo, hi, |i| {
+                    f(a, g.face(a, g.unflat(i)))
+                });
+            }
         }
-        self.fill_boundaries();
+        self.synchronise();
         self.dt = self.next_dt().unwrap_or(self.settings.dt_max);
     }
 
@@ -275,11 +335,26 @@ impl<const D: usize> Simulation<D> {
         let dt = self.dt;
         let stats = self.project(dt);
         self.check_solve(1, stats, dt)?;
-        self.p.iter_mut().for_each(|v| *v = 0.0);
-        let u = &self.u;
+        for p in &mut self.p {
+            p.iter_mut().for_each(|v| *v = 0.0);
+        }
+        let u = &self.u[self.top()];
         self.rigid = self.couple_free_bodies(self.time, |a, j| u[a][j]);
         self.dt = self.next_dt().unwrap_or(self.settings.dt_max);
         Ok(())
+    }
+
+    /// Fails unless every body lies inside the domain (or the finest refined box, clear of its
+    /// sides by two more cells) at time `t`.
+    fn check_inside(&self, t: f64) -> Result<(), FlowError> {
+        let mut clear = self.settings.kernel_width * self.grid.h;
+        let region = if self.top() == 0 {
+            "domain"
+        } else {
+            clear += 2.0 * self.grid.h;
+            "finest refined box"
+        };
+        bodies_inside(&self.grid, &self.bodies, t, clear, self.steps, region)
     }
 
     /// Measures the bodies at time `t` (the BDIM faces and the Poisson coefficients); fails if one
@@ -288,27 +363,42 @@ impl<const D: usize> Simulation<D> {
         if self.bodies.is_empty() {
             return Ok(());
         }
+        self.check_inside(t)?;
         let eps = self.settings.kernel_width * self.grid.h;
-        bodies_inside(&self.grid, &self.bodies, t, eps, self.steps)?;
         let im = Immersed::measure(&self.grid, &self.bodies, t, eps);
         // A free body is one fluid with its surroundings in the projection: the pressure acts
         // inside it too, so the next stage's momentum under its mask carries the full pressure
         // impulse (Gazzola et al. 2011).
         let free = &self.free;
-        self.poisson.set_coefficients(|d| {
+        let overrides = |d: usize| {
             im.faces[d]
                 .iter()
                 .filter(|f| free[f.body].is_none())
                 .map(|f| (f.index, f.mu0))
-        });
+        };
+        match &mut self.pressure {
+            Pressure::Uniform(poisson) => poisson.set_coefficients(overrides),
+            Pressure::Composite(poisson) => poisson.set_coefficients(overrides),
+        }
         self.immersed = Some(im);
         Ok(())
     }
 
-    fn fill_boundaries(&mut self) {
+    /// Fills the base level's sides from the boundary conditions.
+    fn fill_base(&mut self) {
+        let g = self.hierarchy.grid(0);
         for a in 0..D {
-            self.bc.fill_velocity(&self.grid, a, &mut self.u[a]);
+            self.bc.fill_velocity(g, a, &mut self.u[0][a]);
         }
+    }
+
+    /// Brings the levels into agreement: the parent faces under every box from the fine faces
+    /// (finest first), then the base level's sides and every refined level's ghost faces
+    /// (coarsest first). On a single level, the boundary conditions.
+    fn synchronise(&mut self) {
+        levels::restrict_velocity(&self.hierarchy, &mut self.u);
+        self.fill_base();
+        levels::fill_ghost_velocity(&self.hierarchy, &mut self.u);
     }
 
     /// Advances one time step.
@@ -319,34 +409,28 @@ impl<const D: usize> Simulation<D> {
             self.measure(t1)?;
         }
         // The field the step starts from becomes u⁰ by a swap, not a copy: the predictor rewrites
-        // every advanced face of u and the boundary conditions the rest.
+        // every advanced face of u and the boundary conditions and level transfers the rest.
         std::mem::swap(&mut self.u, &mut self.u0);
-        let start = self.bc.outflow_start(&self.grid, &self.u0);
-        let (g, bc, nu) = (&self.grid, &self.bc, self.settings.nu);
+        let start = self.bc.outflow_start(self.hierarchy.grid(0), &self.u0[0]);
+        let boxes = levels::all_box_values(&self.hierarchy, &self.u0);
         // Predictor: u = u⁰ + Δt R(u⁰), written as the rate is formed.
-        let step = Output::Step { base: &self.u0, dt };
-        rhs(g, bc, nu, &self.u0, step, &mut self.u);
+        self.advance_levels(dt, false);
+        levels::advance_box_faces(&self.hierarchy, &boxes, Some(&self.u0), &mut self.u);
         self.blend_predictor(dt, &start);
         let s1 = self.project(dt);
         self.check_solve(1, s1, dt)?;
         // Corrector: u = ½(u¹ + B(u⁰ + Δt R(u¹))), the average written over u⁰ as the rate is
-        // formed (nothing reads u⁰ after it: the blend's share and the outflow's starting values
-        // are taken first).
+        // formed (nothing reads u⁰ after it: the blend's share, the outflow's starting values and
+        // the box faces' starting values are taken first).
         let blend = self.corrector_blend(dt);
-        let (g, bc) = (&self.grid, &self.bc);
-        rhs(
-            g,
-            bc,
-            nu,
-            &self.u,
-            Output::AverageInPlace { dt },
-            &mut self.u0,
-        );
+        self.advance_levels(dt, true);
         std::mem::swap(&mut self.u, &mut self.u0);
+        levels::advance_box_faces(&self.hierarchy, &boxes, None, &mut self.u);
         if let Some(im) = &self.immersed {
+            let top = self.u.len() - 1;
             for (a, increments) in blend.iter().enumerate() {
                 for (face, inc) in im.faces[a].iter().zip(increments) {
-                    self.u[a][face.index] += inc;
+                    self.u[top][a][face.index] += inc;
                 }
             }
         }
@@ -355,7 +439,7 @@ impl<const D: usize> Simulation<D> {
         self.check_solve(2, s2, 0.5 * dt)?;
         // The velocity each free body leaves the step with is the momentum under its mask after the
         // projection, which is what carries the pressure impulse of the step.
-        let u = &self.u;
+        let u = &self.u[self.top()];
         self.rigid = self.couple_free_bodies(t1, |a, j| u[a][j]);
         self.time = t1;
         self.steps += 1;
@@ -367,17 +451,46 @@ impl<const D: usize> Simulation<D> {
         Ok(self.last)
     }
 
-    /// `u ← B(u)` for the predicted velocity in `u`, then boundaries (`start`: the outflow's
-    /// starting values).
+    /// One stage's momentum update of every level with the parent faces refluxed: the predictor
+    /// `u = u⁰ + Δt R(u⁰)`, or the `corrector`'s average `u⁰ = ½(u + u⁰ + Δt R(u))` written over
+    /// u⁰.
+    fn advance_levels(&mut self, dt: f64, corrector: bool) {
+        let nu = self.settings.nu;
+        for l in 0..self.u.len() {
+            let (g, bc) = (
+                self.hierarchy.grid(l),
+                if l == 0 { &self.bc } else { &self.inner },
+            );
+            if corrector {
+                let average = Output::AverageInPlace { dt };
+                rhs(g, bc, nu, &self.u[l], average, &mut self.u0[l]);
+            } else {
+                let step = Output::Step {
+                    base: &self.u0[l],
+                    dt,
+                };
+                rhs(g, bc, nu, &self.u0[l], step, &mut self.u[l]);
+            }
+        }
+        if corrector {
+            levels::reflux(&self.hierarchy, nu, 0.5 * dt, &self.u, &mut self.u0);
+        } else {
+            levels::reflux(&self.hierarchy, nu, dt, &self.u0, &mut self.u);
+        }
+    }
+
+    /// `u ← B(u)` on the finest level for the predicted velocity in `u`, then boundaries and level
+    /// transfers (`start`: the outflow's starting values).
     fn blend_predictor(&mut self, dt: f64, start: &OutflowStart) {
         if let Some(im) = &self.immersed {
-            let u = &self.u;
+            let top = self.top();
+            let u = &self.u[top];
             let pred = self.predictions(im, |a, j| u[a][j]);
             let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
             for a in 0..D {
                 for face in &im.faces[a] {
                     let blended = blended_face(face, a, &self.grid, |j| pred[a].get(j), &rigid);
-                    self.u[a][face.index] = blended;
+                    self.u[top][a][face.index] = blended;
                 }
             }
         }
@@ -392,8 +505,9 @@ impl<const D: usize> Simulation<D> {
         let Some(im) = &self.immersed else {
             return std::array::from_fn(|_| Vec::new());
         };
+        let top = self.top();
         let (g, nu) = (&self.grid, self.settings.nu);
-        let (u, u0) = (&self.u, &self.u0);
+        let (u, u0) = (&self.u[top], &self.u0[top]);
         let pred = self.predictions(im, |a, j| u0[a][j] + dt * rate_at(g, nu, u, a, j));
         let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
         std::array::from_fn(|a| {
@@ -407,41 +521,43 @@ impl<const D: usize> Simulation<D> {
         })
     }
 
-    /// A stage's predicted velocity at the faces the blend reads: `advanced(a, j)` on the faces the
-    /// momentum update advances, and the step's starting value u⁰ on the others (ghosts and normal
-    /// boundary faces).
+    /// A stage's predicted velocity on the finest level at the faces the blend reads:
+    /// `advanced(a, j)` on the faces the momentum update advances, and the step's starting value
+    /// u⁰ on the others (ghosts and normal boundary faces).
     fn predictions(
         &self,
         im: &Immersed<D>,
         advanced: impl Fn(usize, usize) -> f64,
     ) -> [Prediction; D] {
         let g = &self.grid;
+        let top = self.top();
         std::array::from_fn(|a| {
-            let (lo, hi) = update_range(g, &self.bc, a);
+            let (lo, hi) = update_range(g, self.sides(top), a);
             Prediction::at(g, &im.faces[a], |j| {
                 let p = g.unflat(j);
                 if (0..D).all(|d| p[d] >= lo[d] && p[d] < hi[d]) {
                     advanced(a, j)
                 } else {
-                    self.u0[a][j]
+                    self.u0[top][a][j]
                 }
             })
         })
     }
 
-    /// Boundary conditions at the end of a stage, with the convective outflow from the step's
-    /// starting values `start` (whose faces the ghosts are then filled from again).
+    /// Boundary conditions and level transfers at the end of a stage, with the convective outflow
+    /// from the step's starting values `start`.
     fn finish_stage(&mut self, dt: f64, start: &OutflowStart) {
-        self.fill_boundaries();
         if self.has_outflow() {
-            self.bc.outflow(&self.grid, &mut self.u, start, dt);
-            self.fill_boundaries();
+            self.fill_base();
+            self.bc
+                .outflow(self.hierarchy.grid(0), &mut self.u[0], start, dt);
         }
+        self.synchronise();
     }
 
-    /// The rigid velocity of every free body at time `t` for the velocity field `field(a, j)`
-    /// (component `a` at flat index `j`): the one that leaves the fluid momentum under the body
-    /// unchanged by the blend.
+    /// The rigid velocity of every free body at time `t` for the finest level's velocity field
+    /// `field(a, j)` (component `a` at flat index `j`): the one that leaves the fluid momentum
+    /// under the body unchanged by the blend.
     fn couple_free_bodies(
         &self,
         t: f64,
@@ -473,75 +589,135 @@ impl<const D: usize> Simulation<D> {
         out
     }
 
-    /// Projects `u` with time factor `dt`: solves for the pressure and removes its gradient.
+    /// Projects `u` with time factor `dt`: solves for the pressure and removes its gradient, then
+    /// brings the levels into agreement.
     fn project(&mut self, dt: f64) -> SolveStats {
-        let g = self.grid.clone();
-        let u = &self.u;
-        let scale = g.h / dt;
-        let divergence = |i: usize| {
-            let mut div = 0.0;
-            for (d, ud) in u.iter().enumerate() {
-                div += at(ud, i + g.stride[d]) - at(ud, i);
+        let stats = match &mut self.pressure {
+            Pressure::Uniform(poisson) => {
+                let g = self.hierarchy.grid(0);
+                let u = &mut self.u[0];
+                let scale = g.h / dt;
+                let divergence = |i: usize| {
+                    let mut div = 0.0;
+                    for (d, ud) in u.iter().enumerate() {
+                        div += at(ud, i + g.stride[d]) - at(ud, i);
+                    }
+                    div * scale
+                };
+                let tol = self.settings.pressure_tolerance * self.settings.velocity_scale * scale;
+                let stats =
+                    poisson.solve_source(&mut self.p[0], &mut self.source[0], divergence, tol);
+                self.bc.fill_scalar(g, &mut self.p[0]);
+                let k = dt / g.h;
+                let ranges = std::array::from_fn(|a| update_range(g, &self.bc, a));
+                poisson.subtract_gradient(k, &self.p[0], u, ranges);
+                stats
             }
-            div * scale
+            Pressure::Composite(poisson) => {
+                let h = &self.hierarchy;
+                for l in 0..h.levels() {
+                    let g = h.grid(l);
+                    let (u, s) = (&self.u[l], &mut self.source[l]);
+                    let scale = 1.0 / (g.h * dt);
+                    let (lo, hi) = g.interior();
+                    g.for_range(lo, hi, |i, _| {
+                        let mut div = 0.0;
+                        for (d, ud) in u.iter().enumerate() {
+                            div += ud[i + g.stride[d]] - ud[i];
+                        }
+                        s[i] = div * scale;
+                    });
+                }
+                let tol = self.settings.pressure_tolerance * self.settings.velocity_scale
+                    / (self.grid.h * dt);
+                let stats = poisson.solve(&mut self.p, &self.source, tol);
+                for l in 0..h.levels() {
+                    let g = h.grid(l);
+                    let k = dt / g.h;
+                    let p = &self.p[l];
+                    for a in 0..D {
+                        // A refined level corrects its box faces too; the base level its
+                        // advanced faces.
+                        let (lo, mut hi) = if l == 0 {
+                            update_range(g, &self.bc, a)
+                        } else {
+                            g.interior()
+                        };
+                        if l > 0 {
+                            hi[a] += 1;
+                        }
+                        let (ua, sa, c) = (&mut self.u[l][a], g.stride[a], poisson.coef(l, a));
+                        g.for_range(lo, hi, |i, _| ua[i] -= k * c[i] * (p[i] - p[i - sa]));
+                    }
+                }
+                stats
+            }
         };
-        let tol = self.settings.pressure_tolerance * self.settings.velocity_scale * scale;
-        let stats = self
-            .poisson
-            .solve_source(&mut self.p, &mut self.source, divergence, tol);
-        let mut p = std::mem::take(&mut self.p);
-        self.bc.fill_scalar(&g, &mut p);
-        let k = dt / g.h;
-        let ranges = std::array::from_fn(|a| update_range(&g, &self.bc, a));
-        self.poisson.subtract_gradient(k, &p, &mut self.u, ranges);
-        self.p = p;
-        self.fill_boundaries();
+        self.synchronise();
         stats
     }
 
     /// Fails with [`FlowError::Unconverged`] when the solve of `stage` (a projection with time
     /// factor `dt`) stopped above its tolerance and the settings do not allow going on.
     fn check_solve(&self, stage: usize, stats: SolveStats, dt: f64) -> Result<(), FlowError> {
-        // The solve's residual is the divergence times h/Δt in integrated units (see `project`).
-        let scale = self.settings.velocity_scale * self.grid.h / dt;
+        // The uniform solve's residual is the divergence times h/Δt in integrated units, the
+        // composite one a divergence per unit time (see `project`).
+        let u = self.settings.velocity_scale;
+        let scale = match self.pressure {
+            Pressure::Uniform(_) => u * self.grid.h / dt,
+            Pressure::Composite(_) => u / (self.grid.h * dt),
+        };
         self.settings
             .check_solve(self.steps + 1, self.time, stage, stats, scale)
     }
 
-    /// The next time step from the CFL and viscous limits; fails if the velocity is no longer finite.
+    /// The next time step from the CFL limit on every level and the viscous limit on the finest;
+    /// fails if the velocity is no longer finite.
     fn next_dt(&self) -> Result<f64, FlowError> {
-        let g = &self.grid;
-        let (lo, hi) = g.interior();
-        let umax = max_speed(g, &self.u);
-        if !umax.is_finite() || umax > 1e3 * self.settings.velocity_scale {
-            let mut worst = (0, f64::NEG_INFINITY);
-            g.for_range(lo, hi, |i, _| {
-                let s = cell_speed(g, &self.u, i);
-                if s > worst.1 {
-                    worst = (i, s);
-                }
-            });
-            return Err(FlowError::Diverged {
-                step: self.steps,
-                time: self.time,
-                what: format!("velocity magnitude {:.3e}", worst.1),
-                position: g.centre(g.unflat(worst.0)).to_vec(),
-            });
-        }
         let s = &self.settings;
         let mut dt = s.dt_max;
-        if umax > 0.0 {
-            dt = dt.min(s.cfl * g.h / umax);
+        for (l, u) in self.u.iter().enumerate() {
+            let g = self.hierarchy.grid(l);
+            let umax = max_speed(g, u);
+            if !umax.is_finite() || umax > 1e3 * s.velocity_scale {
+                let (lo, hi) = g.interior();
+                let mut worst = (0, f64::NEG_INFINITY);
+                g.for_range(lo, hi, |i, _| {
+                    let s = cell_speed(g, u, i);
+                    if s > worst.1 {
+                        worst = (i, s);
+                    }
+                });
+                let level = if self.top() == 0 {
+                    String::new()
+                } else {
+                    format!(" on level {l}")
+                };
+                return Err(FlowError::Diverged {
+                    step: self.steps,
+                    time: self.time,
+                    what: format!("velocity magnitude {:.3e}{level}", worst.1),
+                    position: g.centre(g.unflat(worst.0)).to_vec(),
+                });
+            }
+            if umax > 0.0 {
+                dt = dt.min(s.cfl * g.h / umax);
+            }
         }
+        let h = self.grid.h;
         if s.nu > 0.0 {
-            dt = dt.min(s.viscous_limit * g.h * g.h / (2.0 * D as f64 * s.nu));
+            dt = dt.min(s.viscous_limit * h * h / (2.0 * D as f64 * s.nu));
         }
         Ok(dt)
     }
 
-    /// The grid.
+    /// The finest level's grid (the whole domain without refinement): the bodies' grid.
     pub fn grid(&self) -> &Grid<D> {
         &self.grid
+    }
+    /// The levels (a single one without refinement).
+    pub fn hierarchy(&self) -> &Hierarchy<D> {
+        &self.hierarchy
     }
     /// The boundary conditions.
     pub fn boundaries(&self) -> &Boundaries<D> {
@@ -551,13 +727,25 @@ impl<const D: usize> Simulation<D> {
     pub fn settings(&self) -> &FlowSettings {
         &self.settings
     }
-    /// Velocity components on their faces (velocity units, padded layout).
+    /// Velocity components of the finest level on its faces (velocity units, padded layout).
     pub fn velocity(&self) -> &[Vec<f64>; D] {
-        &self.u
+        &self.u[self.top()]
     }
-    /// Kinematic pressure `p/ρ` at cell centres (padded layout).
+    /// Kinematic pressure `p/ρ` of the finest level at its cell centres (padded layout).
     pub fn pressure(&self) -> &[f64] {
-        &self.p
+        &self.p[self.top()]
+    }
+    /// Velocity components of level `l` on its faces (velocity units, padded layout).
+    pub fn level_velocity(&self, l: usize) -> &[Vec<f64>; D] {
+        &self.u[l]
+    }
+    /// Kinematic pressure of level `l` at its cell centres (padded layout).
+    pub fn level_pressure(&self, l: usize) -> &[f64] {
+        &self.p[l]
+    }
+    /// The largest divergence `|∇·u|` (1/time) over the cells no finer level covers.
+    pub fn max_divergence(&self) -> f64 {
+        levels::max_divergence(&self.hierarchy, &self.u)
     }
     /// The bodies.
     pub fn bodies(&self) -> &[Box<dyn Body<D>>] {
@@ -647,10 +835,12 @@ impl<const D: usize> Simulation<D> {
                 }
             }
         }
-        for a in 0..D {
-            if dv[a] != 0.0 {
-                let shift = dv[a];
-                self.u[a].iter_mut().for_each(|v| *v -= shift);
+        for level in &mut self.u {
+            for a in 0..D {
+                if dv[a] != 0.0 {
+                    let shift = dv[a];
+                    level[a].iter_mut().for_each(|v| *v -= shift);
+                }
             }
         }
         for r in self.rigid.iter_mut().flatten() {
@@ -658,7 +848,7 @@ impl<const D: usize> Simulation<D> {
                 r.linear[a] -= dv[a];
             }
         }
-        self.fill_boundaries();
+        self.synchronise();
         Ok(())
     }
 
@@ -686,9 +876,12 @@ impl<const D: usize> Simulation<D> {
     pub fn last_step(&self) -> StepStats {
         self.last
     }
-    /// Number of multigrid levels.
+    /// Number of multigrid levels of the base level's pressure solver.
     pub fn multigrid_levels(&self) -> usize {
-        self.poisson.depth()
+        match &self.pressure {
+            Pressure::Uniform(poisson) => poisson.depth(),
+            Pressure::Composite(poisson) => poisson.base().depth(),
+        }
     }
 
     /// Whether any side is a convective outflow.
@@ -696,7 +889,16 @@ impl<const D: usize> Simulation<D> {
         self.bc.sides.iter().flatten().any(|s| *s == Side::Outflow)
     }
 
-    /// Restores a saved state (velocity, pressure, time, step count, next Δt), e.g. from a checkpoint.
+    /// The state a checkpoint keeps: every velocity component and the pressure, each the levels'
+    /// padded arrays one after the other, coarsest first (a single level's arrays without
+    /// refinement).
+    pub fn packed_fields(&self) -> ([Vec<f64>; D], Vec<f64>) {
+        let u = std::array::from_fn(|a| self.u.iter().flat_map(|l| l[a].iter().copied()).collect());
+        (u, self.p.concat())
+    }
+
+    /// Restores a saved state (velocity and pressure packed as [`Simulation::packed_fields`] gives
+    /// them, time, step count, next Δt), e.g. from a checkpoint.
     pub fn restore(
         &mut self,
         u: [Vec<f64>; D],
@@ -705,15 +907,23 @@ impl<const D: usize> Simulation<D> {
         steps: u64,
         dt: f64,
     ) -> Result<(), FlowError> {
-        if u.iter().any(|c| c.len() != self.grid.len()) || p.len() != self.grid.len() {
+        let len: usize = self.p.iter().map(Vec::len).sum();
+        if u.iter().any(|c| c.len() != len) || p.len() != len {
             return Err(FlowError::invalid_text(
                 "checkpoint",
                 "fields of the case's grid size",
                 "a different grid",
             ));
         }
-        self.u = u;
-        self.p = p;
+        let mut at = 0;
+        for l in 0..self.p.len() {
+            let n = self.p[l].len();
+            for a in 0..D {
+                self.u[l][a].copy_from_slice(&u[a][at..at + n]);
+            }
+            self.p[l].copy_from_slice(&p[at..at + n]);
+            at += n;
+        }
         self.time = time;
         self.steps = steps;
         self.dt = dt;
@@ -721,15 +931,17 @@ impl<const D: usize> Simulation<D> {
     }
 }
 
-/// Fails unless every body's bounds at time `t` are finite and lie inside the domain, clear of
-/// every side by the kernel half-width `eps`: walls need the clearance for the blend, and a body
-/// across a periodic side would lose the part beyond it (`steps`: for the message).
+/// Fails unless every body's bounds at time `t` are finite and lie inside `grid` (the domain, or
+/// the `region` named), clear of every side by `eps`: walls need the kernel half-width for the
+/// blend, a body across a periodic side would lose the part beyond it, and a body too near a
+/// refined box's side would blend faces its parent sets (`steps`: for the message).
 fn bodies_inside<const D: usize>(
     grid: &Grid<D>,
     bodies: &[Box<dyn Body<D>>],
     t: f64,
     eps: f64,
     steps: u64,
+    region: &'static str,
 ) -> Result<(), FlowError> {
     for (k, b) in bodies.iter().enumerate() {
         let (lo, hi) = b.bounds(t);
@@ -746,6 +958,7 @@ fn bodies_inside<const D: usize>(
                     extent: format!("[{:.6e}, {:.6e}]", lo[d], hi[d]),
                     low,
                     high,
+                    region,
                 });
             }
         }

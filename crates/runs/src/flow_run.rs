@@ -164,7 +164,7 @@ impl<const D: usize> Runner<D> {
         let volumes: Vec<ControlVolume<D>> = problem
             .bodies
             .iter()
-            .map(|b| control_volume(&problem, b))
+            .map(|b| control_volume(&problem, sim.grid(), b))
             .collect();
         let balances = volumes.iter().map(|v| v.balance(&sim)).collect();
         let next_field = problem.field_interval.map_or(0, |i| {

@@ -526,9 +526,10 @@ where
 {
     write_atomic(&dirs.samples_raw(), raw_samples(samples).as_bytes())?;
     let sim = swimmer.simulation();
-    let len = sim.grid().len();
-    let mut fields: Vec<Vec<f64>> = sim.velocity().to_vec();
-    fields.push(sim.pressure().to_vec());
+    let (u, p) = sim.packed_fields();
+    let len = p.len();
+    let mut fields: Vec<Vec<f64>> = u.to_vec();
+    fields.push(p);
     let mut state = pack(&swimmer.state());
     if state.len() > len {
         return Err(RunError::Data(

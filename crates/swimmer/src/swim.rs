@@ -640,9 +640,10 @@ where
 
 /// The flow fields of a checkpoint in `D` dimensions.
 pub struct FlowFields<const D: usize = 2> {
-    /// Velocity components in the window's frame (padded layout), m/s.
+    /// Velocity components in the window's frame (every level's padded arrays, packed as
+    /// [`flow::Simulation::packed_fields`] gives them), m/s.
     pub velocity: [Vec<f64>; D],
-    /// Kinematic pressure (padded layout), m²/s².
+    /// Kinematic pressure (packed the same way), m²/s².
     pub pressure: Vec<f64>,
     /// Time, s.
     pub time: f64,

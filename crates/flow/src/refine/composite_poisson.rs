@@ -71,6 +71,11 @@ impl<const D: usize> CompositePoisson<D> {
         }
     }
 
+    /// The base level's uniform multigrid.
+    pub(crate) fn base(&self) -> &Poisson<D> {
+        &self.base
+    }
+
     /// The hierarchy.
     pub fn hierarchy(&self) -> &Hierarchy<D> {
         &self.hierarchy
@@ -129,7 +134,8 @@ impl<const D: usize> CompositePoisson<D> {
         self.base.set_coefficients(|d| lists[d].clone());
     }
 
-    fn coef(&self, l: usize, d: usize) -> &[f64] {
+    /// The face coefficients of level `l` for the faces normal to `d`.
+    pub(crate) fn coef(&self, l: usize, d: usize) -> &[f64] {
         if l == 0 {
             self.base.coefficients(d)
         } else {

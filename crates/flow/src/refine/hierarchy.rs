@@ -46,36 +46,86 @@ impl<const D: usize> Hierarchy<D> {
     /// needs at least two parent cells per direction and must stay [`MARGIN`] cells clear of its
     /// parent level's boundary.
     pub fn new(base: Grid<D>, boxes: &[([usize; D], [usize; D])]) -> Result<Self, FlowError> {
-        let mut grids = vec![base];
-        let mut placements = Vec::with_capacity(boxes.len());
-        for (l, &(lo, hi)) in boxes.iter().enumerate() {
-            let parent = &grids[l];
-            let field = format!("refinement.levels[{}]", l + 1);
-            for d in 0..D {
-                let ok = hi[d] >= lo[d] + 2 && lo[d] >= MARGIN && hi[d] + MARGIN <= parent.n[d];
-                if !ok {
-                    return Err(FlowError::invalid_text(
-                        &field,
-                        &format!(
-                            "a box of at least 2 parent cells per direction, {MARGIN} parent cells clear of the parent level's {} cells",
-                            parent.n[d]
-                        ),
-                        format!(
-                            "cells {}..{} along {}",
-                            lo[d],
-                            hi[d],
-                            crate::boundary::AXIS[d]
-                        ),
-                    ));
-                }
-            }
-            let size: [usize; D] = std::array::from_fn(|d| hi[d] - lo[d]);
-            let origin = std::array::from_fn(|d| parent.origin[d] + lo[d] as f64 * parent.h);
-            let grid = Grid::new(size.map(|m| 2 * m), 0.5 * parent.h, origin)?;
-            grids.push(grid);
-            placements.push(Placement { lo, size });
+        let mut hierarchy = Self {
+            grids: vec![base],
+            placements: Vec::with_capacity(boxes.len()),
+        };
+        for &(lo, hi) in boxes {
+            hierarchy.push(lo, hi)?;
         }
-        Ok(Self { grids, placements })
+        Ok(hierarchy)
+    }
+
+    /// Adds a level on the box covering the cells `lo..hi` of the finest level so far.
+    fn push(&mut self, lo: [usize; D], hi: [usize; D]) -> Result<(), FlowError> {
+        let l = self.placements.len();
+        let parent = &self.grids[l];
+        let field = format!("refinement.levels[{}]", l + 1);
+        for d in 0..D {
+            let ok = hi[d] >= lo[d] + 2
+                && lo[d] >= MARGIN
+                && hi[d] <= parent.n[d].saturating_sub(MARGIN);
+            if !ok {
+                return Err(FlowError::invalid_text(
+                    &field,
+                    &format!(
+                        "a box of at least 2 parent cells per direction, {MARGIN} parent cells clear of the parent level's {} cells",
+                        parent.n[d]
+                    ),
+                    format!(
+                        "cells {}..{} along {}",
+                        lo[d],
+                        hi[d],
+                        crate::boundary::AXIS[d]
+                    ),
+                ));
+            }
+        }
+        let size: [usize; D] = std::array::from_fn(|d| hi[d] - lo[d]);
+        let origin = std::array::from_fn(|d| parent.origin[d] + lo[d] as f64 * parent.h);
+        let grid = Grid::new(size.map(|m| 2 * m), 0.5 * parent.h, origin)?;
+        self.grids.push(grid);
+        self.placements.push(Placement { lo, size });
+        Ok(())
+    }
+
+    /// `refined` levels above `base` around the region `[lo, hi]` (positions): the finest box holds
+    /// the region with `band` of its own cells on every side, and every coarser box holds the next
+    /// finer one with `band` of its own cells, its [`MARGIN`] and one cell of rounding to spare.
+    /// Boxes are rounded outwards to their parent's cells; one that does not fit in its parent is
+    /// refused like a box of [`Hierarchy::new`].
+    pub fn around(
+        base: Grid<D>,
+        refined: usize,
+        lo: [f64; D],
+        hi: [f64; D],
+        band: usize,
+    ) -> Result<Self, FlowError> {
+        // Regions from the finest level down, in positions.
+        let mut regions = vec![(lo, hi); refined];
+        let mut h = base.h / (1u64 << refined) as f64;
+        let mut pad = band as f64 * h;
+        for l in (0..refined).rev() {
+            let (a, b) = if l + 1 < refined {
+                regions[l + 1]
+            } else {
+                (lo, hi)
+            };
+            regions[l] = (a.map(|v| v - pad), b.map(|v| v + pad));
+            h *= 2.0;
+            pad = (band + MARGIN + 1) as f64 * h;
+        }
+        let mut hierarchy = Self::new(base, &[])?;
+        for (l, (a, b)) in regions.into_iter().enumerate() {
+            let parent = &hierarchy.grids[l];
+            // Parent cells, rounded outwards; a box reaching below the parent's first cell is
+            // clamped to cell 0, which `push` refuses by its margin.
+            let cell = |x: f64, d: usize| (x - parent.origin[d]) / parent.h;
+            let first = std::array::from_fn(|d| cell(a[d], d).floor().max(0.0) as usize);
+            let last = std::array::from_fn(|d| cell(b[d], d).ceil().max(0.0) as usize);
+            hierarchy.push(first, last)?;
+        }
+        Ok(hierarchy)
     }
 
     /// Number of levels, the base included.
@@ -125,6 +175,36 @@ mod tests {
         assert!(!h.covered(0, [3 + GHOST, 3 + GHOST]));
         assert!(!h.covered(2, [GHOST, GHOST]));
         assert_eq!(h.placement(1).parent([5, 0]), [6, 3]);
+    }
+
+    #[test]
+    fn boxes_around_a_region_hold_it_with_their_band_and_nest() {
+        let base = Grid::<2>::new([40, 20], 0.1, [-1.0, -1.0]).unwrap();
+        let (lo, hi) = ([0.0, -0.25], [0.5, 0.25]);
+        let h = Hierarchy::around(base.clone(), 2, lo, hi, 4).unwrap();
+        assert_eq!(h.levels(), 3);
+        let top = h.grid(2);
+        for d in 0..2 {
+            let (a, b) = (top.origin[d], top.origin[d] + top.length(d));
+            assert!(a <= lo[d] - 4.0 * top.h + 1e-12 && b >= hi[d] + 4.0 * top.h - 1e-12);
+            // The finest box is no larger than the band and one parent cell of rounding each way.
+            assert!(a > lo[d] - 4.0 * top.h - 2.0 * h.grid(1).h, "{a}");
+        }
+        let far = Hierarchy::around(base.clone(), 2, [-0.9, 0.0], [0.0, 0.1], 2).unwrap_err();
+        assert!(
+            far.to_string().starts_with("refinement.levels[1]:"),
+            "{far}"
+        );
+        let nan = Hierarchy::around(base.clone(), 1, [f64::NAN; 2], hi, 2).unwrap_err();
+        assert!(
+            nan.to_string().starts_with("refinement.levels[1]:"),
+            "{nan}"
+        );
+        let infinite = Hierarchy::around(base, 1, lo, [f64::INFINITY; 2], 2).unwrap_err();
+        assert!(
+            infinite.to_string().starts_with("refinement.levels[1]:"),
+            "{infinite}"
+        );
     }
 
     #[test]

@@ -3,12 +3,11 @@
 //! "Refinement").
 
 pub mod coarse_fine;
-pub mod composite_flow;
 pub mod composite_poisson;
 pub mod faces;
 pub mod hierarchy;
+pub(crate) mod levels;
 pub mod reflux;
 
-pub use composite_flow::CompositeFlow;
 pub use composite_poisson::CompositePoisson;
 pub use hierarchy::{Hierarchy, MARGIN, Placement};

@@ -3,8 +3,8 @@
 //! solutions (the 2D Taylor–Green vortex, the 3D Arnold–Beltrami–Childress flow, whose nonlinear
 //! term is a gradient) converge at second order.
 
-use flow::refine::{CompositeFlow, Hierarchy};
-use flow::{Boundaries, FlowSettings};
+use flow::refine::Hierarchy;
+use flow::{Boundaries, FlowSettings, Simulation};
 use std::f64::consts::PI;
 
 /// [`super::nested`] on `[0, 2π]^D`.
@@ -12,14 +12,14 @@ fn nested<const D: usize>(n: usize, levels: usize) -> Hierarchy<D> {
     super::nested(n, levels, 2.0 * PI)
 }
 
-fn flow<const D: usize>(h: Hierarchy<D>, nu: f64) -> CompositeFlow<D> {
+fn flow<const D: usize>(h: Hierarchy<D>, nu: f64) -> Simulation<D> {
     let finest = h.grid(h.levels() - 1).h;
     let mut settings = FlowSettings::new(nu, 1.0, finest);
     settings.pressure_tolerance = 1e-10;
-    CompositeFlow::new(h, Boundaries::periodic(), settings).unwrap()
+    Simulation::refined(h, Boundaries::periodic(), settings, Vec::new(), false).unwrap()
 }
 
-fn run_to<const D: usize>(f: &mut CompositeFlow<D>, t_end: f64) {
+fn run_to<const D: usize>(f: &mut Simulation<D>, t_end: f64) {
     while f.time() < t_end - 1e-12 {
         let left = t_end - f.time();
         if f.next_step() > left {
@@ -32,7 +32,7 @@ fn run_to<const D: usize>(f: &mut CompositeFlow<D>, t_end: f64) {
 /// Relative L2 error of every level's faces of its composite cells (low faces of the cells no
 /// finer level covers) against `exact(component, position)`.
 fn composite_error<const D: usize>(
-    f: &CompositeFlow<D>,
+    f: &Simulation<D>,
     exact: impl Fn(usize, [f64; D]) -> f64,
 ) -> f64 {
     let h = f.hierarchy();
@@ -47,7 +47,7 @@ fn composite_error<const D: usize>(
             }
             for a in 0..D {
                 let ex = exact(a, g.face(a, p));
-                e += v * (f.velocity(l)[a][i] - ex).powi(2);
+                e += v * (f.level_velocity(l)[a][i] - ex).powi(2);
                 m += v * ex * ex;
             }
         });
@@ -68,7 +68,7 @@ fn a_uniform_stream_through_refined_boxes_stays_uniform_to_round_off() {
             .map(|l| {
                 (0..D)
                     .map(|a| {
-                        f.velocity(l)[a]
+                        f.level_velocity(l)[a]
                             .iter()
                             .map(|v| (v - stream(a)).abs())
                             .fold(0.0, f64::max)
@@ -95,7 +95,7 @@ fn a_uniform_stream_from_an_inflow_to_an_outflow_through_refined_boxes_stays_uni
         let h = nested::<D>(16, 3);
         let finest = h.grid(2).h;
         let settings = FlowSettings::new(0.05, 1.0, finest);
-        let mut f = CompositeFlow::new(h, bc, settings).unwrap();
+        let mut f = Simulation::refined(h, bc, settings, Vec::new(), false).unwrap();
         f.set_velocity(|a, _| velocity[a]);
         for _ in 0..10 {
             f.step().unwrap();
@@ -105,7 +105,7 @@ fn a_uniform_stream_from_an_inflow_to_an_outflow_through_refined_boxes_stays_uni
                 let g = f.hierarchy().grid(l).clone();
                 let (lo, hi) = g.interior();
                 let mut w: f64 = 0.0;
-                for (ua, va) in f.velocity(l).iter().zip(velocity) {
+                for (ua, va) in f.level_velocity(l).iter().zip(velocity) {
                     g.for_range(lo, hi, |i, _| w = w.max((ua[i] - va).abs()));
                 }
                 [w]
@@ -129,7 +129,8 @@ fn a_composite_pressure_solve_that_misses_its_tolerance_stops_the_step_unless_al
         if warn {
             settings.on_unconverged = Unconverged::Warn;
         }
-        let mut f = CompositeFlow::new(h, Boundaries::periodic(), settings).unwrap();
+        let mut f =
+            Simulation::refined(h, Boundaries::periodic(), settings, Vec::new(), false).unwrap();
         f.set_velocity(taylor_green(0.05, 0.0));
         f.step()
     };

@@ -1,5 +1,6 @@
 //! Local refinement: the composite-grid Poisson solver and flows on nested refined boxes.
 
+mod bodies;
 mod composite_flow;
 mod composite_poisson;
 
