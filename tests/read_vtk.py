@@ -5,7 +5,8 @@ Usage: read_vtk.py RUN_DIR
 
 Opens RUN_DIR/fields.pvd with VTK's XML parser and every .vti it lists with
 vtkXMLImageDataReader, and checks against RUN_DIR/summary.json: dimensions, origin, spacing,
-array names and components, the TimeValue of each snapshot against its collection time, a body
+array names and components of each part (part 0 the grid, part l its refined level l, with a
+`refined` array on every level but the finest), the TimeValue of each snapshot against its collection time, a body
 mask above 1/2 in the cell holding each body's centre at t = 0 and 0 in a domain corner, and
 finite values everywhere.
 Needs the `vtk` package from PyPI. Prints one line and exits 0 on success, 1 on a failed check.
@@ -31,7 +32,7 @@ def check(condition, message):
 
 
 def collection(path):
-    """(time, file) pairs of a .pvd collection, via VTK's XML parser."""
+    """(time, part, file) triples of a .pvd collection, via VTK's XML parser."""
     parser = vtkXMLDataParser()
     parser.SetFileName(str(path))
     check(parser.Parse() == 1, f"{path}: VTK cannot parse it")
@@ -40,9 +41,9 @@ def collection(path):
           f"{path}: not a VTK collection")
     sets = root.GetNestedElement(0)
     check(sets is not None and sets.GetName() == "Collection", f"{path}: no <Collection>")
-    return [(float(sets.GetNestedElement(i).GetAttribute("timestep")),
-             sets.GetNestedElement(i).GetAttribute("file"))
-            for i in range(sets.GetNumberOfNestedElements())]
+    entries = [sets.GetNestedElement(i) for i in range(sets.GetNumberOfNestedElements())]
+    return [(float(e.GetAttribute("timestep")), int(e.GetAttribute("part") or 0),
+             e.GetAttribute("file")) for e in entries]
 
 
 def cell_index(image, x):
@@ -61,14 +62,22 @@ def main():
     run = Path(sys.argv[1])
     summary = json.loads((run / "summary.json").read_text())
     dim = summary["dimension"]
-    grid = summary["grid"]
-    cells = grid["cells"] + [1] * (3 - dim)
+    levels = [summary["grid"]] + summary.get("refined_levels", [])
     snapshots = collection(run / "fields.pvd")
     check(len(snapshots) == summary["files"]["snapshots"] and snapshots,
           f"{len(snapshots)} snapshots listed, summary says {summary['files']['snapshots']}")
-    check(all(a[0] < b[0] for a, b in zip(snapshots, snapshots[1:])), "times not increasing")
-    expected = {"velocity": 3, "pressure": 1, "vorticity": 1 if dim == 2 else 3, "body_mask": 1}
-    for time, file in snapshots:
+    for part in range(len(levels)):
+        times = [t for t, p, _ in snapshots if p == part]
+        check(times and all(a < b for a, b in zip(times, times[1:])),
+              f"part {part}: times not increasing")
+    check(all(0 <= p < len(levels) for _, p, _ in snapshots), "a part without a level")
+    for time, part, file in snapshots:
+        grid = levels[part]
+        cells = grid["cells"] + [1] * (3 - dim)
+        expected = {"velocity": 3, "pressure": 1, "vorticity": 1 if dim == 2 else 3,
+                    "body_mask": 1}
+        if part + 1 < len(levels):
+            expected["refined"] = 1
         reader = vtkXMLImageDataReader()
         reader.SetFileName(str(run / file))
         reader.Update()
@@ -101,7 +110,9 @@ def main():
             if summary["steps"] == 0 or time == 0.0:
                 value = mask.GetValue(cell_index(image, body["centre_m"]))
                 check(value > 0.5, f"{file}: body_mask {value} at a body's centre")
-    print(f"read_vtk: OK: {len(snapshots)} snapshots, {math.prod(cells)} cells, arrays {sorted(names)}")
+    total = sum(math.prod(level["cells"]) for level in levels)
+    print(f"read_vtk: OK: {len(snapshots)} snapshots, {len(levels)} levels, {total} cells, "
+          f"arrays {sorted(names)}")
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@
 //! field, e.g. `fluid.viscosity: -1 is not allowed; expected a viscosity ≥ 0`.
 
 use flow::boundary::AXIS;
+use flow::refine::Hierarchy;
 use flow::{Ball, Body, Boundaries, FlowError, FlowSettings, Grid, Inflow, Side, Translation};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -42,6 +43,39 @@ pub struct Case {
     pub initial: InitialSpec,
     /// Scales for force coefficients in the summary (optional).
     pub reference: Option<Reference>,
+    /// Nested refined boxes around the bodies (optional; a uniform grid without it).
+    pub refinement: Option<RefinementSpec>,
+}
+
+/// Local refinement: `levels` boxes, each of cells half the size of the one below it, around the
+/// bodies (or a given region). The bodies, their forces and the snapshots' finest level live on
+/// the finest box.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RefinementSpec {
+    /// Refined levels above the grid, 1 to 6; the finest cells are `grid.cell_size / 2^levels`.
+    pub levels: usize,
+    /// Cells of each level around what the next finer level covers (the finest: around the
+    /// region), at least 2; 8 by default.
+    pub band: Option<usize>,
+    /// Low corner of the region the finest level holds (m); by default the bounds of the bodies
+    /// over the whole run.
+    pub region_low: Option<Vec<f64>>,
+    /// High corner of that region (m), given with `region_low`.
+    pub region_high: Option<Vec<f64>>,
+}
+
+/// [`RefinementSpec`] checked and in positions of dimension `D`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Refinement<const D: usize> {
+    /// Refined levels above the grid.
+    pub levels: usize,
+    /// Cells of each level around the next finer one.
+    pub band: usize,
+    /// Low corner of the region the finest level holds (m).
+    pub low: [f64; D],
+    /// High corner of that region (m).
+    pub high: [f64; D],
 }
 
 /// Fluid properties.
@@ -278,6 +312,8 @@ struct Physics<'a> {
     boundaries: &'a BoundarySpec,
     bodies: &'a [BodySpec],
     initial: &'a InitialSpec,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    refinement: &'a Option<RefinementSpec>,
 }
 
 /// A validated case, converted to the solver's types for dimension `D`.
@@ -300,6 +336,8 @@ pub struct Problem<const D: usize> {
     pub checkpoint_interval: Option<u64>,
     /// Force-coefficient scales: velocity (m/s), area (m² or m per unit depth), averaging start (s).
     pub reference: Option<ReferenceScales>,
+    /// Refined boxes, if any.
+    pub refinement: Option<Refinement<D>>,
 }
 
 /// Reference scales after defaults are applied.
@@ -327,8 +365,12 @@ impl<const D: usize> Problem<D> {
             .map(|b| Box::new(*b) as Box<dyn Body<D>>)
             .collect();
         let moving = self.bodies.iter().any(|b| b.motion.is_moving());
-        let mut sim = flow::Simulation::new(
-            self.grid.clone(),
+        let hierarchy = match &self.refinement {
+            Some(r) => Hierarchy::around(self.grid.clone(), r.levels, r.low, r.high, r.band)?,
+            None => Hierarchy::new(self.grid.clone(), &[])?,
+        };
+        let mut sim = flow::Simulation::refined(
+            hierarchy,
             self.boundaries.clone(),
             self.settings.clone(),
             bodies,
@@ -381,6 +423,7 @@ impl Case {
             boundaries: &self.boundaries,
             bodies: &self.bodies,
             initial: &self.initial,
+            refinement: &self.refinement,
         };
         let json = serde_json::to_vec(&physics).unwrap_or_default();
         Sha256::digest(json)
@@ -427,7 +470,9 @@ impl Case {
                 ),
             });
         }
-        let mut settings = FlowSettings::new(fluid.viscosity, speed, grid.h);
+        let refinement = self.refinement_of::<D>(&bodies)?;
+        let finest = grid.h / (1u64 << refinement.map_or(0, |r| r.levels)) as f64;
+        let mut settings = FlowSettings::new(fluid.viscosity, speed, finest);
         settings.density = fluid.density;
         settings.cfl = n.cfl.unwrap_or(settings.cfl);
         settings.viscous_limit = n.viscous_limit.unwrap_or(settings.viscous_limit);
@@ -457,7 +502,98 @@ impl Case {
             field_interval: self.output.field_interval,
             checkpoint_interval: self.output.checkpoint_interval,
             reference,
+            refinement,
         })
+    }
+
+    /// The refinement in positions: its region given, or the bounds of the bodies over the run
+    /// (sampled at 256 instants of their prescribed motion).
+    fn refinement_of<const D: usize>(
+        &self,
+        bodies: &[Ball<D>],
+    ) -> Result<Option<Refinement<D>>, FlowError> {
+        let Some(r) = &self.refinement else {
+            return Ok(None);
+        };
+        if !(1..=6).contains(&r.levels) {
+            return Err(FlowError::invalid(
+                "refinement.levels",
+                "1 to 6 refined levels",
+                r.levels as f64,
+            ));
+        }
+        let band = r.band.unwrap_or(8);
+        // A body is kept clear of the finest box's sides by the kernel width and two cells.
+        let kernel = self
+            .numerics
+            .kernel_width
+            .unwrap_or(flow::simulation::KERNEL_WIDTH);
+        let least = kernel.ceil().max(0.0) as usize + 2;
+        if band < least {
+            return Err(FlowError::invalid_text(
+                "refinement.band",
+                &format!("at least {least} cells (the blending kernel's width and two cells)"),
+                band.to_string(),
+            ));
+        }
+        let (low, high) = match (&r.region_low, &r.region_high) {
+            (Some(_), Some(_)) => {
+                let low = vector::<D>("refinement.region_low", &r.region_low)?;
+                let high = vector::<D>("refinement.region_high", &r.region_high)?;
+                if let Some(d) = (0..D)
+                    .find(|&d| high[d].partial_cmp(&low[d]) != Some(std::cmp::Ordering::Greater))
+                {
+                    return Err(FlowError::invalid_text(
+                        "refinement.region_high",
+                        "a corner above refinement.region_low in every direction",
+                        format!("{} ≤ {} along {}", high[d], low[d], AXIS[d]),
+                    ));
+                }
+                (low, high)
+            }
+            (None, None) => {
+                if bodies.is_empty() {
+                    return Err(FlowError::invalid_text(
+                        "refinement.region_low",
+                        "a region (region_low and region_high) when the case has no bodies",
+                        "missing",
+                    ));
+                }
+                let (mut low, mut high) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
+                for b in bodies {
+                    for k in 0..=256 {
+                        let (lo, hi) = b.bounds(self.end_time * k as f64 / 256.0);
+                        for d in 0..D {
+                            low[d] = low[d].min(lo[d]);
+                            high[d] = high[d].max(hi[d]);
+                        }
+                    }
+                }
+                (low, high)
+            }
+            (Some(_), None) => {
+                return Err(FlowError::invalid_text(
+                    "refinement.region_high",
+                    "given with refinement.region_low",
+                    "missing",
+                ));
+            }
+            (None, Some(_)) => {
+                return Err(FlowError::invalid_text(
+                    "refinement.region_low",
+                    "given with refinement.region_high",
+                    "missing",
+                ));
+            }
+        };
+        let refinement = Refinement {
+            levels: r.levels,
+            band,
+            low,
+            high,
+        };
+        Hierarchy::around(self.grid_of::<D>()?, r.levels, low, high, band)?;
+        Ok(Some(refinement))
     }
 
     fn grid_of<const D: usize>(&self) -> Result<Grid<D>, FlowError> {

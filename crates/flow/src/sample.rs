@@ -1,5 +1,7 @@
 //! Cell-centred samples of a flow for field output (VTK and the like): velocity, pressure, vorticity
-//! and the body mask, one value per interior cell in flat order (direction 0 fastest).
+//! and the body mask, one value per interior cell of one level in flat order (direction 0 fastest).
+//! Level `l` counts from the base grid (0) to the finest refined box; a uniform grid has level 0
+//! only.
 //!
 //! The solver stores velocity on cell faces and the kinematic pressure `p/ρ`; viewers want every
 //! quantity at one point per cell, in physical units. These helpers do that conversion once, here,
@@ -9,41 +11,49 @@ use crate::body::mu0;
 use crate::forces::velocity_gradient;
 use crate::simulation::Simulation;
 
-/// Calls `f(flat)` for every interior cell of `sim`'s grid, in flat order, collecting the results.
+/// Calls `f(flat)` for every interior cell of level `l`, in flat order, collecting the results.
 fn per_cell<const D: usize, T>(
     sim: &Simulation<D>,
+    l: usize,
     mut f: impl FnMut(usize, [usize; D]) -> T,
 ) -> Vec<T> {
-    let g = sim.grid();
+    let g = sim.hierarchy().grid(l);
     let (lo, hi) = g.interior();
     let mut out = Vec::with_capacity(g.cells());
     g.for_range(lo, hi, |i, p| out.push(f(i, p)));
     out
 }
 
+/// 1 on the cells of level `l` a finer level covers (their values are the means of that level's),
+/// 0 on the others: where a viewer should show the finer level instead.
+pub fn covered<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<f64> {
+    let h = sim.hierarchy();
+    per_cell(sim, l, |_, p| if h.covered(l, p) { 1.0 } else { 0.0 })
+}
+
 /// Velocity at cell centres (velocity units): the mean of each component's low and high face.
-pub fn cell_velocity<const D: usize>(sim: &Simulation<D>) -> Vec<[f64; D]> {
-    let g = sim.grid();
-    let u = sim.velocity();
-    per_cell(sim, |i, _| {
+pub fn cell_velocity<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<[f64; D]> {
+    let g = sim.hierarchy().grid(l);
+    let u = sim.level_velocity(l);
+    per_cell(sim, l, |i, _| {
         std::array::from_fn(|a| 0.5 * (u[a][i] + u[a][i + g.stride[a]]))
     })
 }
 
 /// Pressure at cell centres in pressure units: the solver's kinematic pressure times the density.
-pub fn cell_pressure<const D: usize>(sim: &Simulation<D>) -> Vec<f64> {
+pub fn cell_pressure<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<f64> {
     let rho = sim.settings().density;
-    let p = sim.pressure();
-    per_cell(sim, |i, _| rho * p[i])
+    let p = sim.level_pressure(l);
+    per_cell(sim, l, |i, _| rho * p[i])
 }
 
 /// Vorticity `ω = ∇ × u` at cell centres (1/time), as a 3-vector; in 2D only `ω_z` is non-zero.
 ///
 /// Uses the same central velocity gradient as the surface stresses in [`crate::forces`].
-pub fn cell_vorticity<const D: usize>(sim: &Simulation<D>) -> Vec<[f64; 3]> {
-    let g = sim.grid();
-    let u = sim.velocity();
-    per_cell(sim, |i, _| {
+pub fn cell_vorticity<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<[f64; 3]> {
+    let g = sim.hierarchy().grid(l);
+    let u = sim.level_velocity(l);
+    per_cell(sim, l, |i, _| {
         let grad = velocity_gradient(g, u, i);
         let curl = |a: usize, b: usize| {
             if a < D && b < D {
@@ -58,13 +68,14 @@ pub fn cell_vorticity<const D: usize>(sim: &Simulation<D>) -> Vec<[f64; 3]> {
 }
 
 /// Body mask `1 − μ₀` at cell centres (dimensionless): 1 inside a body, 0 in the fluid, smooth over
-/// the BDIM band of half-width `kernel_width · h`, using the nearest body's signed distance.
-pub fn body_mask<const D: usize>(sim: &Simulation<D>) -> Vec<f64> {
-    let g = sim.grid();
-    let eps = sim.settings().kernel_width * g.h;
+/// the BDIM band of half-width `kernel_width · h` (the finest cells), using the nearest body's
+/// signed distance.
+pub fn body_mask<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<f64> {
+    let g = sim.hierarchy().grid(l);
+    let eps = sim.settings().kernel_width * sim.grid().h;
     let t = sim.time();
     let bodies = sim.bodies();
-    per_cell(sim, |_, p| {
+    per_cell(sim, l, |_, p| {
         let x = g.centre(p);
         bodies
             .iter()
@@ -94,19 +105,19 @@ mod tests {
             Simulation::new(grid, Boundaries::periodic(), settings, bodies, false).unwrap();
         // Solid-body rotation u = (−y, x): vorticity 2 everywhere.
         sim.set_velocity(|a, x| if a == 0 { -x[1] } else { x[0] });
-        let w = cell_vorticity(&sim);
+        let w = cell_vorticity(&sim, 0);
         let g = sim.grid().clone();
         // An interior cell away from the periodic seam.
         let k = 3 + 8 * 4;
         assert!((w[k][2] - 2.0).abs() < 1e-12);
-        let v = cell_velocity(&sim);
+        let v = cell_velocity(&sim, 0);
         let x = g.centre(g.unflat(g.cell([3, 4])));
         assert!((v[k][0] + x[1]).abs() < 1e-12 && (v[k][1] - x[0]).abs() < 1e-12);
-        let m = body_mask(&sim);
+        let m = body_mask(&sim, 0);
         assert_eq!(m.len(), 64);
         assert!(m.iter().all(|&c| (0.0..=1.0).contains(&c)));
         // The cell centres nearest the ball's centre are solid; the corners are fluid.
         assert!(m[3 + 8 * 3] > 0.9 && m[0] < 1e-12);
-        assert!(cell_pressure(&sim).iter().all(|&p| p == 0.0));
+        assert!(cell_pressure(&sim, 0).iter().all(|&p| p == 0.0));
     }
 }

@@ -23,6 +23,10 @@ use crate::refine::levels::{self, LevelVelocity};
 use crate::refine::{CompositePoisson, Hierarchy};
 use crate::rigid::{Freedom, MomentumSystem, RigidVelocity, blend_of_rigid};
 
+/// Default BDIM kernel half-width (cells): wide enough for a smooth blend, narrow enough to keep
+/// the body sharp.
+pub const KERNEL_WIDTH: f64 = 2.0;
+
 /// Physical and numerical settings of a flow.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlowSettings {
@@ -70,7 +74,7 @@ impl FlowSettings {
             viscous_limit: 0.5,
             dt_max: 0.5 * h / u,
             pressure_tolerance: 1e-4,
-            kernel_width: 2.0,
+            kernel_width: KERNEL_WIDTH,
             velocity_scale: u,
             on_unconverged: Unconverged::Fail,
         }

@@ -110,13 +110,15 @@ pub fn image_data(image: &Image, time: f64, units: &str, arrays: &[CellArray]) -
     out
 }
 
-/// One entry of a `.pvd` collection: simulated time (s) and file path relative to the `.pvd`.
+/// One entry of a `.pvd` collection: simulated time (s), part and file path relative to the `.pvd`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {
     /// Step at which it was written; the file name ends in it (`…-00000017.vti`).
     pub step: u64,
     /// Simulated time (s).
     pub time: f64,
+    /// Which of the datasets of one instant it is (the level of a refined grid; 0 otherwise).
+    pub part: usize,
     /// Path relative to the collection file.
     pub file: String,
 }
@@ -129,8 +131,9 @@ pub fn collection(snapshots: &[Snapshot]) -> String {
     for snap in snapshots {
         let _ = writeln!(
             s,
-            "    <DataSet timestep=\"{:e}\" part=\"0\" file=\"{}\"/>",
+            "    <DataSet timestep=\"{:e}\" part=\"{}\" file=\"{}\"/>",
             snap.time,
+            snap.part,
             escape(&snap.file)
         );
     }
@@ -154,6 +157,7 @@ pub fn read_collection(text: &str) -> Vec<Snapshot> {
             Some(Snapshot {
                 step: digits.parse().ok()?,
                 time: attr(l, "timestep")?.parse().ok()?,
+                part: attr(l, "part").map_or(Some(0), |p| p.parse().ok())?,
                 file,
             })
         })
@@ -200,12 +204,20 @@ mod tests {
             Snapshot {
                 step: 0,
                 time: 0.0,
+                part: 0,
                 file: "fields/step-00000000.vti".into(),
             },
             Snapshot {
                 step: 17,
                 time: 0.125,
+                part: 0,
                 file: "fields/step-00000017.vti".into(),
+            },
+            Snapshot {
+                step: 17,
+                time: 0.125,
+                part: 1,
+                file: "fields/level-1/step-00000017.vti".into(),
             },
         ];
         assert_eq!(read_collection(&collection(&snaps)), snaps);

@@ -59,9 +59,14 @@ impl RunDir {
     fn checkpoints(&self) -> PathBuf {
         self.root.join("checkpoints")
     }
-    /// Snapshot path relative to the root, for the collection.
-    fn snapshot(step: u64) -> String {
-        format!("fields/step-{step:08}.vti")
+    /// Snapshot path of level `l` relative to the root, for the collection: the base level (the
+    /// whole grid) in `fields/`, a refined level in `fields/level-l/`.
+    fn snapshot(step: u64, l: usize) -> String {
+        if l == 0 {
+            format!("fields/step-{step:08}.vti")
+        } else {
+            format!("fields/level-{l}/step-{step:08}.vti")
+        }
     }
     fn checkpoint(&self, step: u64) -> PathBuf {
         self.checkpoints().join(format!("step-{step:08}.ckpt"))
@@ -356,13 +361,16 @@ impl<const D: usize> Runner<D> {
         }
         self.next_field = due + 1;
         let step = self.sim.steps();
-        let file = RunDir::snapshot(step);
-        write_atomic(&self.dir.root.join(&file), &snapshot(&self.sim))?;
-        self.snapshots.push(Snapshot {
-            step,
-            time: self.sim.time(),
-            file,
-        });
+        for (part, bytes) in snapshot(&self.sim).iter().enumerate() {
+            let file = RunDir::snapshot(step, part);
+            write_atomic(&self.dir.root.join(&file), bytes)?;
+            self.snapshots.push(Snapshot {
+                step,
+                time: self.sim.time(),
+                part,
+                file,
+            });
+        }
         Ok(write_atomic(
             &self.dir.collection(),
             vtk::collection(&self.snapshots).as_bytes(),
@@ -381,8 +389,9 @@ impl<const D: usize> Runner<D> {
     fn save_checkpoint(&mut self) -> Result<()> {
         self.save_log()?;
         let sim = &self.sim;
-        let mut fields: Vec<Vec<f64>> = sim.velocity().to_vec();
-        fields.push(sim.pressure().to_vec());
+        let (u, p) = sim.packed_fields();
+        let mut fields: Vec<Vec<f64>> = u.to_vec();
+        fields.push(p);
         let ckpt = Checkpoint {
             dimension: D as u32,
             case_hash: hash_bytes(&self.hash),
@@ -440,7 +449,20 @@ impl<const D: usize> Runner<D> {
             .iter()
             .flat_map(|r| [r[3], r[5]])
             .fold(0.0, f64::max);
-        let cells = g.cells();
+        let hierarchy = self.sim.hierarchy();
+        let cells = hierarchy.cells();
+        let levels: Vec<_> = (1..hierarchy.levels())
+            .map(|l| {
+                let lg = hierarchy.grid(l);
+                json!({
+                    "level": l,
+                    "cells": lg.n.to_vec(),
+                    "cell_size_m": lg.h,
+                    "origin_m": lg.origin.to_vec(),
+                    "extent_m": (0..D).map(|d| lg.length(d)).collect::<Vec<_>>(),
+                })
+            })
+            .collect();
         let summary = json!({
             "case": self.case_path.display().to_string(),
             "case_hash": self.hash,
@@ -452,6 +474,7 @@ impl<const D: usize> Runner<D> {
                 "extent_m": (0..D).map(|d| g.length(d)).collect::<Vec<_>>(),
                 "multigrid_levels": self.sim.multigrid_levels(),
             },
+            "refined_levels": levels,
             "cells": cells,
             "steps": self.sim.steps(),
             "steps_this_invocation": steps,
@@ -528,10 +551,14 @@ fn fields_due(t: f64, interval: f64) -> u64 {
     ((t + 1e-9 * interval) / interval).floor() as u64
 }
 
-/// The momentum-balance box of a body: the region it sweeps until the end time, widened by its
-/// radius and the kernel band plus two cells on every side.
-fn control_volume<const D: usize>(problem: &Problem<D>, ball: &flow::Ball<D>) -> ControlVolume<D> {
-    let g = &problem.grid;
+/// The momentum-balance box of a body on the bodies' grid `g` (the finest level): the region it
+/// sweeps until the end time, widened by its radius and the kernel band plus two cells on every
+/// side, clipped to that grid.
+fn control_volume<const D: usize>(
+    problem: &Problem<D>,
+    g: &flow::Grid<D>,
+    ball: &flow::Ball<D>,
+) -> ControlVolume<D> {
     let margin = ball.radius + problem.settings.kernel_width * g.h + 2.0 * g.h;
     let (mut lo, mut hi) = ([f64::INFINITY; D], [f64::NEG_INFINITY; D]);
     for k in 0..=100 {
@@ -544,25 +571,33 @@ fn control_volume<const D: usize>(problem: &Problem<D>, ball: &flow::Ball<D>) ->
     ControlVolume::around(g, lo, hi)
 }
 
-/// The `.vti` bytes of the current flow: velocity, pressure, vorticity and body mask at cell centres.
-pub(crate) fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
-    let g = sim.grid();
+/// The `.vti` bytes of the current flow, one image per level (base first): velocity, pressure,
+/// vorticity and body mask at cell centres, and on a level with a finer one above it the cells
+/// that one covers.
+pub(crate) fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<Vec<u8>> {
+    let levels = sim.hierarchy().levels();
+    (0..levels).map(|l| level_snapshot(sim, l)).collect()
+}
+
+/// The `.vti` bytes of level `l`.
+fn level_snapshot<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<u8> {
+    let g = sim.hierarchy().grid(l);
     let image = Image {
         cells: std::array::from_fn(|d| if d < D { g.n[d] } else { 1 }),
         origin: std::array::from_fn(|d| if d < D { g.origin[d] } else { 0.0 }),
         spacing: g.h,
     };
-    let velocity = sample::cell_velocity(sim)
+    let velocity = sample::cell_velocity(sim, l)
         .iter()
         .flat_map(|v| std::array::from_fn::<f64, 3, _>(|a| if a < D { v[a] } else { 0.0 }))
         .collect();
-    let vorticity = sample::cell_vorticity(sim);
+    let vorticity = sample::cell_vorticity(sim, l);
     let vorticity = if D == 2 {
         vorticity.iter().map(|w| w[2]).collect()
     } else {
         vorticity.iter().flatten().copied().collect()
     };
-    let arrays = [
+    let mut arrays = vec![
         CellArray {
             name: "velocity",
             components: 3,
@@ -571,7 +606,7 @@ pub(crate) fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
         CellArray {
             name: "pressure",
             components: 1,
-            values: sample::cell_pressure(sim),
+            values: sample::cell_pressure(sim, l),
         },
         CellArray {
             name: "vorticity",
@@ -581,15 +616,21 @@ pub(crate) fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<u8> {
         CellArray {
             name: "body_mask",
             components: 1,
-            values: sample::body_mask(sim),
+            values: sample::body_mask(sim, l),
         },
     ];
-    vtk::image_data(
-        &image,
-        sim.time(),
-        "time s, length m, velocity m/s, pressure Pa, vorticity 1/s, body_mask 1 (1 - mu0)",
-        &arrays,
-    )
+    let mut units =
+        "time s, length m, velocity m/s, pressure Pa, vorticity 1/s, body_mask 1 (1 - mu0)"
+            .to_string();
+    if l + 1 < sim.hierarchy().levels() {
+        arrays.push(CellArray {
+            name: "refined",
+            components: 1,
+            values: sample::covered(sim, l),
+        });
+        units.push_str(", refined 1 (1 where the next level holds the cell)");
+    }
+    vtk::image_data(&image, sim.time(), &units, &arrays)
 }
 
 /// The newest checkpoint in `dir` that reads back intact; damaged ones are reported and skipped,

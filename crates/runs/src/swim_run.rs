@@ -184,8 +184,16 @@ where
         if let Some(&tf) = case.run.field_times.get(next_field)
             && tf <= now + 1e-12
         {
-            let bytes = crate::flow_run::snapshot(swimmer.simulation());
-            write_atomic(&dirs.fields().join(format!("t-{tf:08.4}.vti")), &bytes)?;
+            for (l, bytes) in crate::flow_run::snapshot(swimmer.simulation())
+                .iter()
+                .enumerate()
+            {
+                let dir = match l {
+                    0 => dirs.fields(),
+                    l => dirs.fields().join(format!("level-{l}")),
+                };
+                write_atomic(&dir.join(format!("t-{tf:08.4}.vti")), bytes)?;
+            }
             next_field += 1;
         }
         if now >= case.run.duration - 1e-12
@@ -415,12 +423,13 @@ where
 {
     let sim = swimmer.simulation();
     let g = sim.grid();
+    let finest = sim.hierarchy().levels() - 1;
     let x0 = g.origin[0] + swimmer.frame_position();
-    let vorticity: Vec<f64> = flow::sample::cell_vorticity(sim)
+    let vorticity: Vec<f64> = flow::sample::cell_vorticity(sim, finest)
         .iter()
         .map(|w| w[2])
         .collect();
-    let mask = flow::sample::body_mask(sim);
+    let mask = flow::sample::body_mask(sim, finest);
     let (vorticity, mask) = if D == 3 {
         let n = [g.n[0], g.n[1], g.n[2]];
         (mid_plane(&vorticity, n), mid_plane(&mask, n))

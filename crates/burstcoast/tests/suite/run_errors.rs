@@ -41,6 +41,26 @@ fn a_bad_case_names_its_field_and_writes_nothing() {
             "y_low = { type = \"periodic\" }\ny_high = { type = \"periodic\" }\n[[bodies]]\nshape = \"circle\"\ncentre = [0.1, 0.01]",
             "bodies[0]: at step 0, t = 0.000000e0, its extent",
         ),
+        (
+            "[reference]",
+            "[refinement]\nlevels = 9\n[reference]",
+            "refinement.levels: 9 is not allowed",
+        ),
+        (
+            "[reference]",
+            "[refinement]\nlevels = 1\nband = 3\n[reference]",
+            "refinement.band: 3 is not allowed; expected at least 4 cells",
+        ),
+        (
+            "[reference]",
+            "[refinement]\nlevels = 1\nregion_low = [0.05, 0.05]\n[reference]",
+            "refinement.region_high: missing",
+        ),
+        (
+            "[reference]",
+            "[refinement]\nlevels = 2\nband = 40\n[reference]",
+            "refinement.levels[1]:",
+        ),
     ] {
         assert!(CHANNEL.contains(from), "{from}");
         let case = write_case(&dir, &CHANNEL.replace(from, to));

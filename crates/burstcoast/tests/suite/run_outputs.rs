@@ -71,6 +71,91 @@ fn a_damaged_checkpoint_is_skipped_for_the_one_before_it() {
     );
 }
 
+#[test]
+fn a_refined_run_writes_each_level_resumes_bit_for_bit_and_ignores_the_thread_count() {
+    let dir = scratch("refined");
+    let text = CHANNEL.replace("end_time = 2.0", "end_time = 1.0")
+        + "[refinement]\nlevels = 1\nband = 4\n";
+    let case = write_case(&dir, &text);
+    let run_on = |threads: &str, out: &Path, extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_burstcoast"))
+            .arg("run")
+            .arg(&case)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (one, two, broken) = (dir.join("one"), dir.join("two"), dir.join("broken"));
+    run_on("1", &one, &[]);
+    run_on("2", &two, &[]);
+    run_on("2", &broken, &["--stop-after", "25"]);
+    run_on("1", &broken, &["--resume"]);
+    let forces = |d: &Path| std::fs::read_to_string(d.join("forces.csv")).unwrap();
+    assert!(
+        forces(&one).lines().count() > 40,
+        "too few steps to test anything"
+    );
+    assert_eq!(
+        forces(&one),
+        forces(&two),
+        "forces depend on the thread count"
+    );
+    assert_eq!(forces(&one), forces(&broken), "resumed forces differ");
+    // One image per level at every snapshot, listed as parts 0 and 1 of the collection.
+    let pvd = std::fs::read_to_string(one.join("fields.pvd")).unwrap();
+    let files: Vec<&str> = pvd
+        .lines()
+        .filter(|l| l.contains("<DataSet"))
+        .map(|l| attr(l, "file"))
+        .collect();
+    let fine: Vec<&&str> = files
+        .iter()
+        .filter(|f| f.starts_with("fields/level-1/"))
+        .collect();
+    assert!(!fine.is_empty() && 2 * fine.len() == files.len(), "{pvd}");
+    for f in &files {
+        assert_eq!(
+            std::fs::read(one.join(f)).unwrap(),
+            std::fs::read(broken.join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    let base = Vti::read(&one.join(files[0]));
+    let top = Vti::read(&one.join(fine[0]));
+    let spacing = |v: &Vti| -> f64 {
+        let line = v.header.lines().find(|l| l.contains("<ImageData")).unwrap();
+        attr(line, "Spacing")
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    };
+    assert_eq!(spacing(&top), 0.5 * spacing(&base));
+    // The base level marks the cells the refined level holds: the body's bounds and the band.
+    let (_, refined) = base.array("refined");
+    let held = refined.iter().filter(|&&r| r == 1.0).count();
+    let (_, mask) = top.array("body_mask");
+    assert!(
+        held > 0 && 4 * held == mask.len(),
+        "{held} of {}",
+        refined.len()
+    );
+    assert!(
+        mask.iter().any(|&m| m > 0.99),
+        "the body is on the refined level"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(one.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["refined_levels"][0]["cell_size_m"], 0.005);
+    assert_eq!(summary["cells"], 512 + mask.len());
+    read_back_with_python_vtk(&one);
+}
+
 /// The file with the highest step in `dir`.
 fn newest(dir: &Path) -> PathBuf {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
