@@ -10,7 +10,7 @@ use std::path::Path;
 use crate::error::{CaseError, Result};
 use crate::swim_case::{
     FishSpec, FluidSpec, GaitSpec, KinematicsSpec, MotionSpec, NumericsSpec, RunSpec, SwimCase,
-    WindowSpec,
+    SwimRefinementSpec, WindowSpec,
 };
 use crate::toml_text::deserialize;
 
@@ -43,6 +43,8 @@ pub struct Sweep {
     /// Numerical settings.
     #[serde(default)]
     pub numerics: NumericsSpec,
+    /// Refined levels around the fish in every entry.
+    pub refinement: Option<SwimRefinementSpec>,
 }
 
 /// `[database]`.
@@ -313,6 +315,7 @@ impl Sweep {
             motion,
             run,
             gait: None,
+            refinement: self.refinement.clone(),
         }
     }
 

@@ -7,7 +7,7 @@ use sha2::{Digest, Sha256};
 use std::path::Path;
 use swimmer::{
     Envelope, FishShape, Fluid, GaitController, GaitRule, Height, Motion, Numerics, Profile,
-    SpeedEstimate, SwimSetup, Undulation, Window,
+    SpeedEstimate, SwimSetup, Undulation, Window, WindowRefinement,
 };
 
 use crate::error::{CaseError, Result};
@@ -40,6 +40,33 @@ pub struct SwimCase {
     pub run: RunSpec,
     /// A closed-loop burst-and-coast gait: the undulation switches on and off with the fish's speed.
     pub gait: Option<GaitSpec>,
+    /// Refined levels around the fish.
+    pub refinement: Option<SwimRefinementSpec>,
+}
+
+/// `[refinement]` of a swimming case: `levels` boxes of cells half the size of the one below, the
+/// finest around the region the fish occupies in the window (its straight length, the tail's
+/// sway and half-width, its height) widened by `margin` body lengths.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwimRefinementSpec {
+    /// Refined levels above the window's cells, 1 to 6.
+    pub levels: usize,
+    /// Cells of each level around the next finer one, at least the kernel width plus two (3 with
+    /// the default kernel); 8 by default.
+    #[serde(default = "default_band")]
+    pub band: usize,
+    /// Water around the fish's region on the finest level, body lengths; 0.1 by default.
+    #[serde(default = "default_margin")]
+    pub margin: f64,
+}
+
+fn default_band() -> usize {
+    8
+}
+
+fn default_margin() -> f64 {
+    0.1
 }
 
 /// `[gait]`: burst at the kinematics' (f, α) until the speed estimate reaches `upper`, straighten and
@@ -503,6 +530,11 @@ impl SwimCase {
                 behind: w.behind,
                 half_height: w.half_height,
                 half_depth,
+                refinement: self.refinement.as_ref().map(|r| WindowRefinement {
+                    levels: r.levels,
+                    band: r.band,
+                    margin: r.margin,
+                }),
             },
             numerics: Numerics {
                 cfl: n.cfl,
@@ -544,6 +576,9 @@ impl SwimCase {
         }
         if self.dimension != 2 {
             physics += &format!("|dimension {}", self.dimension);
+        }
+        if let Some(r) = &self.refinement {
+            physics += &format!("|{r:?}");
         }
         let d = Sha256::digest(physics.as_bytes());
         d.iter().map(|b| format!("{b:02x}")).collect()

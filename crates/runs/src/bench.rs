@@ -124,6 +124,7 @@ fn fish_3d() -> Result<Sim> {
             behind: 3.0,
             half_height: 1.0,
             half_depth: 0.5,
+            refinement: None,
         },
         numerics: Numerics {
             cfl: 0.125,

@@ -217,6 +217,12 @@ pub fn summary(series: &Series, case: &SwimCase, path: &Path) -> serde_json::Val
         "reynolds_wave": this.frequency() * this.length() * this.length() / this.viscosity(),
         "swimming_number": this.frequency() * this.amplitude() * this.length() * this.length() / this.viscosity(),
         "cells_per_length": case.window.cells_per_length,
+        "refinement": case.refinement.as_ref().map(|r| json!({
+            "levels": r.levels,
+            "band_cells": r.band,
+            "margin_L": r.margin,
+            "finest_cells_per_length": case.window.cells_per_length << r.levels,
+        })),
         "frequency_Hz": this.frequency(),
         "alpha": case.kinematics.alpha,
         "dimension": this.dimension(),

@@ -20,4 +20,6 @@ pub use error::SwimmerError;
 pub use fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
 pub use kinematics::{Envelope, Midline, MidlinePoint, Undulation};
 pub use profile::{Height, Profile};
-pub use swim::{FlowFields, Fluid, Motion, Numerics, Sample, SwimSetup, Swimmer, Window};
+pub use swim::{
+    FlowFields, Fluid, Motion, Numerics, Sample, SwimSetup, Swimmer, Window, WindowRefinement,
+};

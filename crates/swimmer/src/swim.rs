@@ -13,6 +13,7 @@
 //! the last two steps, and the body is rebuilt at the new pose and time before each step.
 
 use flow::forces::surface_elements;
+use flow::refine::Hierarchy;
 use flow::{Boundaries, FlowSettings, Freedom, Grid, Inflow, Side, Simulation};
 
 use crate::error::{SwimmerError, require};
@@ -54,6 +55,29 @@ pub struct Window {
     /// Half the vertical extent of the box (along z) in 3D, body lengths (the fish swims in its
     /// middle plane); not used in 2D.
     pub half_depth: f64,
+    /// Refined levels around the fish, if any (the cells above are the base level's).
+    pub refinement: Option<WindowRefinement>,
+}
+
+/// Refined levels that hold the swimming fish: each of cells half the size of the one below, the
+/// finest around the region the fish occupies in the window (the straight body's length and the
+/// sway of its tail, widened by `margin`), every level `band` of its own cells wider than the one
+/// it holds. The window's frame keeps the fish in that region as it swims.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowRefinement {
+    /// Levels above the window's cells, 1 to 6; the finest has `2^levels` times the cells per length.
+    pub levels: usize,
+    /// Cells of each level around the next finer one (the finest: around the region).
+    pub band: usize,
+    /// Water around the fish's region held by the finest level, body lengths.
+    pub margin: f64,
+}
+
+impl Window {
+    /// Cells per body length on the finest level (on the fish).
+    pub fn finest_cells_per_length(&self) -> usize {
+        self.cells_per_length << self.refinement.map_or(0, |r| r.levels)
+    }
 }
 
 /// Numerical settings of the flow.
@@ -160,13 +184,35 @@ impl SwimSetup {
             Some(h) => 2.0 * self.shape.profile.max_half_width().min(h.max_half_height),
             None => 2.0 * self.shape.profile.max_half_width(),
         };
-        let across = thickness * w.cells_per_length as f64;
-        let needed = (MIN_CELLS_ACROSS / thickness).ceil();
+        if let Some(r) = w.refinement {
+            require(
+                (1..=6).contains(&r.levels),
+                "refinement.levels",
+                "1 to 6 refined levels",
+                r.levels as f64,
+            )?;
+            let least = self.numerics.kernel_width.ceil() + 2.0;
+            require(
+                r.band as f64 >= least,
+                "refinement.band",
+                &format!("at least {least} cells (the blending kernel's width and two cells)"),
+                r.band as f64,
+            )?;
+            require(
+                r.margin.is_finite() && r.margin >= 0.0,
+                "refinement.margin",
+                "a finite margin ≥ 0 body lengths",
+                r.margin,
+            )?;
+        }
+        let across = thickness * w.finest_cells_per_length() as f64;
+        let refine = 1usize << w.refinement.map_or(0, |r| r.levels);
+        let needed = (MIN_CELLS_ACROSS / thickness / refine as f64).ceil();
         require(
             across >= MIN_CELLS_ACROSS,
             "window.cells_per_length",
             &format!(
-                "at least {needed} cells per body length (the thickest section's smaller axis must span {MIN_CELLS_ACROSS} cells)"
+                "at least {needed} cells per body length (the thickest section's smaller axis must span {MIN_CELLS_ACROSS} cells of the finest level)"
             ),
             w.cells_per_length as f64,
         )?;
@@ -216,6 +262,23 @@ impl SwimSetup {
             Motion::Tow { speed } | Motion::Released { speed, .. } => speed,
         };
         tail.max(tow).max(self.shape.length)
+    }
+
+    /// The window region the finest refined level holds (m, frame coordinates) with the straight
+    /// body's snout at `snout` (m along x): snout to tail along x, the tail's sway and the
+    /// half-width across, the tallest section's semi-axis vertically, each widened by `margin`
+    /// body lengths.
+    fn refined_region<const D: usize>(&self, snout: f64, margin: f64) -> ([f64; D], [f64; D]) {
+        let l = self.shape.length;
+        let sway =
+            0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width();
+        let z = self.shape.max_half_height() + margin;
+        let lo = [snout - margin * l, -(sway + margin) * l, -z * l];
+        let hi = [snout + (1.0 + margin) * l, (sway + margin) * l, z * l];
+        (
+            std::array::from_fn(|d| lo[d]),
+            std::array::from_fn(|d| hi[d]),
+        )
     }
 }
 
@@ -380,7 +443,8 @@ where
             }),
         };
         let scale = setup.velocity_scale();
-        let mut settings = FlowSettings::new(setup.fluid.viscosity, scale, h);
+        let finest = l / w.finest_cells_per_length() as f64;
+        let mut settings = FlowSettings::new(setup.fluid.viscosity, scale, finest);
         settings.density = setup.fluid.density;
         settings.cfl = setup.numerics.cfl;
         settings.kernel_width = setup.numerics.kernel_width;
@@ -391,13 +455,21 @@ where
             centre: [c0[0] * l, c0[1] * l],
             heading: 0.0,
         };
+        let hierarchy = match w.refinement {
+            None => Hierarchy::new(grid, &[])?,
+            Some(r) => {
+                let snout = pose.centre[0] - c0[0];
+                let (lo, hi) = setup.refined_region::<D>(snout, r.margin);
+                Hierarchy::around(grid, r.levels, lo, hi, r.band)?
+            }
+        };
         let fish = Fish::new(&setup.shape, pose, 0.0);
         let deformation = fish.deformation().clone();
         let wetted = setup
             .shape
             .straight_body()
             .map_or_else(|| perimeter(deformation.outline()), |b| b.wetted_area());
-        let mut sim = Simulation::new(grid, bc, settings, vec![Box::new(fish)], true)?;
+        let mut sim = Simulation::refined(hierarchy, bc, settings, vec![Box::new(fish)], true)?;
         let free = matches!(setup.motion, Motion::Free);
         let mut frame_velocity = 0.0;
         match setup.motion {

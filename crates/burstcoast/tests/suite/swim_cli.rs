@@ -226,6 +226,48 @@ fn a_killed_swimming_run_resumes_to_the_same_series() {
 }
 
 #[test]
+fn a_refined_swimming_run_resumes_bit_for_bit_and_ignores_the_thread_count() {
+    // 26 cells per length is too coarse for the body alone; one refined level around the fish
+    // gives it 52.
+    let dir = scratch("swim-refined");
+    let text = BOUT
+        .replace("cells_per_length = 52", "cells_per_length = 26")
+        .replace("duration = 0.16", "duration = 0.12")
+        .replace("ahead = 0.5", "ahead = 1.0")
+        + "[refinement]\nlevels = 1\n";
+    let case = write_case(&dir, &text);
+    let run_on = |threads: &str, out: &std::path::Path, extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_burstcoast"))
+            .arg("run")
+            .arg(&case)
+            .arg("--out")
+            .arg(out)
+            .args(extra)
+            .env("RAYON_NUM_THREADS", threads)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    let (one, two, broken) = (dir.join("one"), dir.join("two"), dir.join("broken"));
+    run_on("1", &one, &[]);
+    run_on("2", &two, &[]);
+    run_on("2", &broken, &["--stop-after", "40"]);
+    run_on("1", &broken, &["--resume"]);
+    assert_same_files(&one, &two, &["samples.csv", "vorticity.gif"]);
+    assert_same_files(&one, &broken, &["samples.csv", "vorticity.gif"]);
+    for level in ["", "level-1/"] {
+        let file = format!("fields/{level}t-000.0500.vti");
+        assert_same_files(&one, &broken, &[file.as_str()]);
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(one.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["refinement"]["finest_cells_per_length"], 52);
+    let coarse = write_case(&dir, &text.replace("[refinement]\nlevels = 1\n", ""));
+    let err = run_err(&coarse, &dir.join("coarse"), &[]);
+    assert!(err.contains("window.cells_per_length"), "{err}");
+}
+
+#[test]
 fn a_run_stopped_just_after_a_checkpoint_that_crossed_a_picture_time_resumes_with_every_frame() {
     // The checkpoint interval is a multiple of the picture interval, so the step that crosses the
     // first checkpoint time also crosses a picture time; that picture is written at the top of the
@@ -287,6 +329,26 @@ fn bad_swimming_input_names_the_field_and_writes_nothing() {
             "field_times = [0.05]",
             "field_times = [nan]",
             "run.field_times[0]",
+        ),
+        (
+            "field_times = [0.05]",
+            "field_times = [0.05]\n[refinement]\nlevels = 0",
+            "refinement.levels",
+        ),
+        (
+            "field_times = [0.05]",
+            "field_times = [0.05]\n[refinement]\nlevels = 1\nband = 2",
+            "refinement.band",
+        ),
+        (
+            "field_times = [0.05]",
+            "field_times = [0.05]\n[refinement]\nlevels = 1\nmargin = -0.1",
+            "refinement.margin",
+        ),
+        (
+            "field_times = [0.05]",
+            "field_times = [0.05]\n[refinement]\nlevels = 1\nmargin = 1.0",
+            "refinement.levels[",
         ),
     ];
     assert_refused(&dir, BOUT, &edits);

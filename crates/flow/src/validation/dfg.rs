@@ -7,6 +7,7 @@ use crate::boundary::{Boundaries, Inflow, Side};
 use crate::error::FlowError;
 use crate::forces::{ControlVolume, sum_elements, surface_elements};
 use crate::grid::Grid;
+use crate::refine::Hierarchy;
 use crate::simulation::{FlowSettings, Simulation};
 
 /// Cylinder diameter (m).
@@ -49,8 +50,36 @@ pub fn settings(m: usize, um: f64, cfl: f64) -> FlowSettings {
 
 /// [`simulation`] with other `settings` (for example a tighter pressure tolerance).
 pub fn simulation_with(m: usize, um: f64, s: FlowSettings) -> Result<Simulation<2>, FlowError> {
-    let h = 0.01 / m as f64;
-    let grid = Grid::new([220 * m, 41 * m], h, [0.0, 0.0])?;
+    simulation_on(Hierarchy::new(base_grid(m)?, &[])?, um, s)
+}
+
+/// The channel on base cells of `0.01/(m/4)` m with two refined levels, so `m` (a multiple of 4)
+/// refinements of 0.01 m at the body: the finest level holds the cylinder and the near wake to
+/// 2.5 D behind its centre (`[0.15, 0.45] × [0.15, 0.25]` m) with 8 of its cells to spare, the
+/// middle level 8 of its own cells around that.
+pub fn refined_simulation(m: usize, um: f64, cfl: f64) -> Result<Simulation<2>, FlowError> {
+    if m < 4 || !m.is_multiple_of(4) {
+        return Err(FlowError::invalid(
+            "--resolution",
+            "a multiple of 4 cells per 0.01 m at the body (the base grid has a quarter of them)",
+            m as f64,
+        ));
+    }
+    let hierarchy = Hierarchy::around(base_grid(m / 4)?, 2, [0.15, 0.15], [0.45, 0.25], 8)?;
+    simulation_on(hierarchy, um, settings(m, um, cfl))
+}
+
+/// The channel grid at `m` refinements of 0.01 m.
+fn base_grid(m: usize) -> Result<Grid<2>, FlowError> {
+    Grid::new([220 * m, 41 * m], 0.01 / m as f64, [0.0, 0.0])
+}
+
+/// The channel flow on `hierarchy`, started from the inflow profile everywhere.
+fn simulation_on(
+    hierarchy: Hierarchy<2>,
+    um: f64,
+    s: FlowSettings,
+) -> Result<Simulation<2>, FlowError> {
     let bc = Boundaries {
         sides: [
             [Side::Inflow(Inflow::Parabolic { peak: um }), Side::Outflow],
@@ -62,7 +91,7 @@ pub fn simulation_with(m: usize, um: f64, s: FlowSettings) -> Result<Simulation<
         radius: 0.5 * DIAMETER,
         motion: Translation::Fixed,
     });
-    let mut sim = Simulation::new(grid, bc, s, vec![body], false)?;
+    let mut sim = Simulation::refined(hierarchy, bc, s, vec![body], false)?;
     // Start from the inflow profile everywhere so the channel need not fill from rest.
     sim.set_velocity(|a, x| {
         if a == 0 {
@@ -131,8 +160,21 @@ pub fn run(
 /// and the surface-stress integral (the one the fish's thrust/drag split uses), and their relative
 /// difference is reported.
 pub fn report_2d1(m: usize) -> Result<super::Report, FlowError> {
+    report_2d1_on(simulation(m, 0.3, 0.5)?, "dfg-2d1", m)
+}
+
+/// [`report_2d1`] with two refined levels around the cylinder and its near wake
+/// ([`refined_simulation`]; `m` refinements at the body).
+pub fn report_2d1_refined(m: usize) -> Result<super::Report, FlowError> {
+    report_2d1_on(refined_simulation(m, 0.3, 0.5)?, "dfg-2d1-refined", m)
+}
+
+fn report_2d1_on(
+    mut sim: Simulation<2>,
+    case: &'static str,
+    m: usize,
+) -> Result<super::Report, FlowError> {
     let um = 0.3;
-    let mut sim = simulation(m, um, 0.5)?;
     let t_end = 5.0;
     let samples = run(&mut sim, um, t_end, t_end - 1.0, |_| {})?;
     let last = samples.last().copied().ok_or_else(|| {
@@ -140,7 +182,7 @@ pub fn report_2d1(m: usize) -> Result<super::Report, FlowError> {
     })?;
     let first = samples[0];
     Ok(super::Report {
-        case: "dfg-2d1",
+        case,
         resolution: m,
         checks: vec![
             super::Check::new("cd", last.cd_cv, 5.57, 5.59),
@@ -155,7 +197,7 @@ pub fn report_2d1(m: usize) -> Result<super::Report, FlowError> {
                 (last.cd - last.cd_cv) / last.cd_cv,
             ),
             ("cd_change_last_second".into(), last.cd - first.cd),
-            ("cells".into(), sim.grid().cells() as f64),
+            ("cells".into(), sim.hierarchy().cells() as f64),
             ("steps".into(), sim.steps() as f64),
         ],
     })
@@ -182,8 +224,21 @@ pub fn strouhal(samples: &[DfgSample], diameter: f64, mean_velocity: f64) -> Opt
 /// The `dfg-2d2` case (U_m = 1.5, Re 100): St, max c_D, max c_L over t ∈ [6, 8] s, from the
 /// control-volume forces and from the surface-stress forces, each checked.
 pub fn report_2d2(m: usize) -> Result<super::Report, FlowError> {
+    report_2d2_on(simulation(m, 1.5, 0.5)?, "dfg-2d2", m)
+}
+
+/// [`report_2d2`] with two refined levels around the cylinder and its near wake
+/// ([`refined_simulation`]; `m` refinements at the body).
+pub fn report_2d2_refined(m: usize) -> Result<super::Report, FlowError> {
+    report_2d2_on(refined_simulation(m, 1.5, 0.5)?, "dfg-2d2-refined", m)
+}
+
+fn report_2d2_on(
+    mut sim: Simulation<2>,
+    case: &'static str,
+    m: usize,
+) -> Result<super::Report, FlowError> {
     let um = 1.5;
-    let mut sim = simulation(m, um, 0.5)?;
     let samples = run(&mut sim, um, 8.0, 6.0, |_| {})?;
     // Shedding frequency from the control-volume lift (the checked estimate, as in 2D-1).
     let cv: Vec<DfgSample> = samples
@@ -194,7 +249,7 @@ pub fn report_2d2(m: usize) -> Result<super::Report, FlowError> {
     let st_surface = strouhal(&samples, DIAMETER, 1.0).unwrap_or(f64::NAN);
     let max = |f: fn(&DfgSample) -> f64| samples.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
     Ok(super::Report {
-        case: "dfg-2d2",
+        case,
         resolution: m,
         checks: vec![
             super::Check::new("st", st, 0.295, 0.305),
@@ -210,7 +265,7 @@ pub fn report_2d2(m: usize) -> Result<super::Report, FlowError> {
                 (max(|s| s.cd) - max(|s| s.cd_cv)) / max(|s| s.cd_cv),
             ),
             ("dp_max".into(), max(|s| s.dp)),
-            ("cells".into(), sim.grid().cells() as f64),
+            ("cells".into(), sim.hierarchy().cells() as f64),
             ("steps".into(), sim.steps() as f64),
         ],
     })

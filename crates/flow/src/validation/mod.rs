@@ -102,7 +102,7 @@ impl Case {
     }
 }
 
-static CASES: [Case; 9] = [
+static CASES: [Case; 11] = [
     Case {
         name: "taylor-green",
         description: "2D Taylor–Green vortex, ν = 0.01, t = 1: L2 velocity error at n/4, n/2, n; observed order ≥ 1.9",
@@ -134,6 +134,22 @@ static CASES: [Case; 9] = [
         default_resolution: 4,
         min_resolution: 1,
         run: dfg::report_2d2,
+    },
+    Case {
+        name: "dfg-2d1-refined",
+        description: "dfg-2d1 on a base grid of a quarter of the resolution with two refined levels around the cylinder and its near wake",
+        resolution: "refinement m at the body, a multiple of 4: finest cells 0.01/m m, base cells 0.04/m m",
+        default_resolution: 8,
+        min_resolution: 4,
+        run: dfg::report_2d1_refined,
+    },
+    Case {
+        name: "dfg-2d2-refined",
+        description: "dfg-2d2 on a base grid of a quarter of the resolution with two refined levels around the cylinder and its near wake",
+        resolution: "refinement m at the body, a multiple of 4: finest cells 0.01/m m, base cells 0.04/m m",
+        default_resolution: 8,
+        min_resolution: 4,
+        run: dfg::report_2d2_refined,
     },
     Case {
         name: "cavity",

@@ -26,6 +26,7 @@ fn coast_power_ratio(cells: usize) -> f64 {
             behind: 1.0,
             half_height: 0.75,
             half_depth: 0.0,
+            refinement: None,
         },
         numerics: Numerics {
             cfl: 0.125,
