@@ -26,6 +26,9 @@ pub struct BodyFace<const D: usize> {
 pub struct Immersed<const D: usize> {
     /// Affected faces of each component.
     pub faces: [Vec<BodyFace<D>>; D],
+    /// The faces the blend of each component reads (its faces and their neighbours in every
+    /// direction), by sorted flat index: formed once per measure, not once per stage.
+    pub reads: [Vec<usize>; D],
 }
 
 impl<const D: usize> Immersed<D> {
@@ -71,7 +74,12 @@ impl<const D: usize> Immersed<D> {
                     v_nb,
                 })
             };
-            let mut seen = vec![false; grid.len()];
+            // Bodies' search boxes may overlap; one body's faces are distinct.
+            let mut seen = if bodies.len() > 1 {
+                vec![false; grid.len()]
+            } else {
+                Vec::new()
+            };
             for body in bodies {
                 let (blo, bhi) = body.bounds(t);
                 let (mut lo, mut hi) = grid.interior();
@@ -86,6 +94,10 @@ impl<const D: usize> Immersed<D> {
                 // In flat order whatever the number of threads, so the faces (and everything
                 // summed over them) do not depend on it.
                 let found = grid.collect_planes(lo, hi, face_at);
+                if seen.is_empty() {
+                    faces[a].extend(found);
+                    continue;
+                }
                 for face in found {
                     if !seen[face.index] {
                         seen[face.index] = true;
@@ -94,7 +106,20 @@ impl<const D: usize> Immersed<D> {
                 }
             }
         }
-        Self { faces }
+        let reads = std::array::from_fn(|a| {
+            let mut index: Vec<usize> = faces[a]
+                .iter()
+                .flat_map(|f| {
+                    let i = f.index;
+                    std::iter::once(i)
+                        .chain(grid.stride.iter().flat_map(move |&s| [i - s, i + s]))
+                })
+                .collect();
+            index.sort_unstable();
+            index.dedup();
+            index
+        });
+        Self { faces, reads }
     }
 
     /// The BDIM velocity at a face from the fluid prediction `pred(j)` (any index) of its component:

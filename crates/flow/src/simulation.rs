@@ -528,16 +528,16 @@ impl<const D: usize> Simulation<D> {
     /// A stage's predicted velocity on the finest level at the faces the blend reads:
     /// `advanced(a, j)` on the faces the momentum update advances, and the step's starting value
     /// u⁰ on the others (ghosts and normal boundary faces).
-    fn predictions(
+    fn predictions<'a>(
         &self,
-        im: &Immersed<D>,
+        im: &'a Immersed<D>,
         advanced: impl Fn(usize, usize) -> f64,
-    ) -> [Prediction; D] {
+    ) -> [Prediction<'a>; D] {
         let g = &self.grid;
         let top = self.top();
         std::array::from_fn(|a| {
             let (lo, hi) = update_range(g, self.sides(top), a);
-            Prediction::at(g, &im.faces[a], |j| {
+            Prediction::at(&im.reads[a], |j| {
                 let p = g.unflat(j);
                 if (0..D).all(|d| p[d] >= lo[d] && p[d] < hi[d]) {
                     advanced(a, j)
@@ -1002,29 +1002,16 @@ fn blended_face<const D: usize>(
     blended
 }
 
-/// One velocity component at the faces a BDIM blend reads (the blended faces and their neighbours
-/// in every direction), by sorted flat index.
-struct Prediction {
-    index: Vec<usize>,
+/// One velocity component at the faces a BDIM blend reads ([`Immersed::reads`]), by sorted flat
+/// index.
+struct Prediction<'a> {
+    index: &'a [usize],
     value: Vec<f64>,
 }
 
-impl Prediction {
-    /// `value(j)` at the faces `faces` and their neighbours.
-    fn at<const D: usize>(
-        g: &Grid<D>,
-        faces: &[BodyFace<D>],
-        value: impl Fn(usize) -> f64,
-    ) -> Self {
-        let mut index: Vec<usize> = faces
-            .iter()
-            .flat_map(|f| {
-                let i = f.index;
-                std::iter::once(i).chain(g.stride.iter().flat_map(move |&s| [i - s, i + s]))
-            })
-            .collect();
-        index.sort_unstable();
-        index.dedup();
+impl<'a> Prediction<'a> {
+    /// `value(j)` at the faces `index` (sorted).
+    fn at(index: &'a [usize], value: impl Fn(usize) -> f64) -> Self {
         let value = index.iter().map(|&j| value(j)).collect();
         Self { index, value }
     }
