@@ -111,8 +111,7 @@ impl<const D: usize> Immersed<D> {
                 .iter()
                 .flat_map(|f| {
                     let i = f.index;
-                    std::iter::once(i)
-                        .chain(grid.stride.iter().flat_map(move |&s| [i - s, i + s]))
+                    std::iter::once(i).chain(grid.stride.iter().flat_map(move |&s| [i - s, i + s]))
                 })
                 .collect();
             index.sort_unstable();

@@ -24,6 +24,55 @@ fn per_cell<const D: usize, T>(
     out
 }
 
+/// One image of the whole domain at the cell size of level `k` from per-level samples `values`
+/// (`values[l]` in the flat order of level `l`'s interior cells): each cell takes the value of the
+/// finest level whose cell holds its centre (a coarser level's value repeated, a finer one's
+/// sampled at the centre), `fill` where `values` holds no level that does; only the image's
+/// layers `slowest` along the last direction (all of them: `0..usize::MAX`). For pictures; returns
+/// the image's cells per direction (the last: the layers kept) and its values.
+pub fn composite<const D: usize, T: Copy>(
+    sim: &Simulation<D>,
+    values: &[Vec<T>],
+    k: usize,
+    fill: T,
+    slowest: std::ops::Range<usize>,
+) -> ([usize; D], Vec<T>) {
+    let h = sim.hierarchy();
+    let base = h.grid(0);
+    let full = base.n[D - 1] << k;
+    let first = slowest.start.min(full);
+    let kept = slowest.end.min(full).saturating_sub(first);
+    let n: [usize; D] = std::array::from_fn(|d| if d + 1 == D { kept } else { base.n[d] << k });
+    let dx = base.h / (1u64 << k) as f64;
+    let total: usize = n.iter().product();
+    let mut out = Vec::with_capacity(total);
+    for flat in 0..total {
+        let mut rest = flat;
+        let x: [f64; D] = std::array::from_fn(|d| {
+            let mut c = rest % n[d];
+            rest /= n[d];
+            if d + 1 == D {
+                c += first;
+            }
+            base.origin[d] + (c as f64 + 0.5) * dx
+        });
+        let value = (0..h.levels().min(values.len())).rev().find_map(|l| {
+            let g = h.grid(l);
+            let mut index = 0;
+            for d in (0..D).rev() {
+                let q = ((x[d] - g.origin[d]) / g.h).floor();
+                if q < 0.0 || q >= g.n[d] as f64 {
+                    return None;
+                }
+                index = index * g.n[d] + q as usize;
+            }
+            values[l].get(index).copied()
+        });
+        out.push(value.unwrap_or(fill));
+    }
+    (n, out)
+}
+
 /// 1 on the cells of level `l` a finer level covers (their values are the means of that level's),
 /// 0 on the others: where a viewer should show the finer level instead.
 pub fn covered<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<f64> {

@@ -10,6 +10,7 @@ use std::time::Instant;
 use crate::error::{Result, RunError};
 use swimmer::{
     FishShape, Fluid, Height, Motion, Numerics, Profile, SwimSetup, Swimmer, Undulation, Window,
+    WindowRefinement,
 };
 
 /// A benchmark case: a name and how to build its simulation.
@@ -23,6 +24,7 @@ pub struct BenchCase {
 enum Sim {
     Two(Box<Simulation<2>>),
     Three(Box<Simulation<3>>),
+    Fish2(Box<Swimmer<2>>),
     Fish3(Box<Swimmer<3>>),
 }
 
@@ -31,21 +33,24 @@ impl Sim {
         match self {
             Sim::Two(s) => s.step().map(|_| ())?,
             Sim::Three(s) => s.step().map(|_| ())?,
+            Sim::Fish2(s) => s.step().map(|_| ())?,
             Sim::Fish3(s) => s.step().map(|_| ())?,
         }
         Ok(())
     }
+    /// Cells of every level.
     fn cells(&self) -> usize {
         match self {
-            Sim::Two(s) => s.grid().cells(),
-            Sim::Three(s) => s.grid().cells(),
-            Sim::Fish3(s) => s.simulation().grid().cells(),
+            Sim::Two(s) => s.hierarchy().cells(),
+            Sim::Three(s) => s.hierarchy().cells(),
+            Sim::Fish2(s) => s.simulation().hierarchy().cells(),
+            Sim::Fish3(s) => s.simulation().hierarchy().cells(),
         }
     }
 }
 
 /// Every benchmark case.
-pub const CASES: [BenchCase; 5] = [
+pub const CASES: [BenchCase; 9] = [
     BenchCase {
         name: "taylor-green-3d-128",
         build: || Ok(Sim::Three(Box::new(simulation_3d(128, 1.0 / 1600.0, 0.5)?))),
@@ -67,8 +72,41 @@ pub const CASES: [BenchCase; 5] = [
         },
     },
     BenchCase {
+        name: "dfg-2d2-m8",
+        build: || {
+            Ok(Sim::Two(Box::new(flow::validation::dfg::simulation(
+                8, 1.5, 0.5,
+            )?)))
+        },
+    },
+    BenchCase {
+        name: "dfg-2d2-refined-m8",
+        build: || {
+            Ok(Sim::Two(Box::new(
+                flow::validation::dfg::refined_simulation(8, 1.5, 0.5)?,
+            )))
+        },
+    },
+    BenchCase {
         name: "moving-circle-2d-D64",
         build: moving_circle,
+    },
+    BenchCase {
+        name: "fish-2d-L128",
+        build: || fish_2d(128, None),
+    },
+    BenchCase {
+        name: "fish-2d-refined-L32x4",
+        build: || {
+            fish_2d(
+                32,
+                Some(WindowRefinement {
+                    levels: 2,
+                    band: 8,
+                    margin: 0.1,
+                }),
+            )
+        },
     },
 ];
 
@@ -135,6 +173,38 @@ fn fish_3d() -> Result<Sim> {
         motion: Motion::Free,
     };
     Ok(Sim::Fish3(Box::new(Swimmer::<3>::new(setup)?)))
+}
+
+/// The 2D fish of `examples/bout.toml` (f = 10 Hz, α = 0.11, L = 2 cm in water) swimming freely
+/// from rest in a 5 L × 2 L window at `cells` per length, with `refinement` around it (the
+/// refined case's finest level matches the uniform case's cells: the same body, fewer cells).
+fn fish_2d(cells: usize, refinement: Option<WindowRefinement>) -> Result<Sim> {
+    let shape = FishShape::new(
+        Profile::carangiform(),
+        Undulation::continuous(10.0, 0.11)?,
+        0.02,
+        128,
+    )?;
+    let setup = SwimSetup {
+        shape,
+        fluid: Fluid::water(),
+        window: Window {
+            cells_per_length: cells,
+            ahead: 1.0,
+            behind: 3.0,
+            half_height: 1.0,
+            half_depth: 0.0,
+            refinement,
+        },
+        numerics: Numerics {
+            cfl: 0.125,
+            kernel_width: 1.0,
+            pressure_tolerance: 1e-4,
+            on_unconverged: flow::Unconverged::Fail,
+        },
+        motion: Motion::Free,
+    };
+    Ok(Sim::Fish2(Box::new(Swimmer::<2>::new(setup)?)))
 }
 
 /// Circle of D = 64 cells oscillating across a 9D × 6D box of fluid at rest (slip walls), Re 1000

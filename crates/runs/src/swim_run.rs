@@ -415,30 +415,53 @@ fn due(t: f64, interval: f64) -> u64 {
     (t / interval + 1e-9).floor().max(0.0) as u64
 }
 
+/// Most cells across a vorticity picture of a refined window (the finest level is sampled down to it).
+const PICTURE_WIDTH: usize = 800;
+
 /// The vorticity picture of the current flow: ω_z and the body mask, in 3D on the horizontal
-/// plane z = 0 the fish swims in.
+/// plane z = 0 the fish swims in, each cell from the finest level that holds it.
 fn frame<const D: usize>(swimmer: &Swimmer<D>) -> Frame
 where
     Fish: flow::Body<D>,
 {
     let sim = swimmer.simulation();
-    let g = sim.grid();
-    let finest = sim.hierarchy().levels() - 1;
+    let g = sim.hierarchy().grid(0);
+    let levels = sim.hierarchy().levels();
+    // The finest level's cells over the whole window, at most PICTURE_WIDTH across.
+    let k = (0..levels)
+        .rev()
+        .find(|&k| g.n[0] << k <= PICTURE_WIDTH)
+        .unwrap_or(0);
     let x0 = g.origin[0] + swimmer.frame_position();
-    let vorticity: Vec<f64> = flow::sample::cell_vorticity(sim, finest)
-        .iter()
-        .map(|w| w[2])
+    let vorticity: Vec<Vec<f64>> = (0..levels)
+        .map(|l| {
+            flow::sample::cell_vorticity(sim, l)
+                .iter()
+                .map(|w| w[2])
+                .collect()
+        })
         .collect();
-    let mask = flow::sample::body_mask(sim, finest);
+    let mask: Vec<Vec<f64>> = (0..levels)
+        .map(|l| flow::sample::body_mask(sim, l))
+        .collect();
+    // In 3D the layers of cells either side of the plane z = 0 (the window's middle).
+    let layers = if D == 3 {
+        let nz = g.n[D - 1] << k;
+        (nz - 1) / 2..nz / 2 + 1
+    } else {
+        0..usize::MAX
+    };
+    let (n, vorticity) = flow::sample::composite(sim, &vorticity, k, 0.0, layers.clone());
+    let (_, mask) = flow::sample::composite(sim, &mask, k, 0.0, layers);
     let (vorticity, mask) = if D == 3 {
-        let n = [g.n[0], g.n[1], g.n[2]];
+        let n = [n[0], n[1], n[2]];
         (mid_plane(&vorticity, n), mid_plane(&mask, n))
     } else {
         (vorticity, mask)
     };
     Frame {
-        nx: g.n[0],
-        ny: g.n[1],
+        nx: n[0],
+        ny: n[1],
         vorticity,
         mask,
         extent: [x0, x0 + g.length(0), g.origin[1], g.origin[1] + g.length(1)],
