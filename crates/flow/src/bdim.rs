@@ -29,6 +29,9 @@ pub struct Immersed<const D: usize> {
     /// The faces the blend of each component reads (its faces and their neighbours in every
     /// direction), by sorted flat index: formed once per measure, not once per stage.
     pub reads: [Vec<usize>; D],
+    /// For face `k` of component `a`, the positions in `reads[a]` of what its blend reads, at
+    /// `slots[a][k * (2D + 1)..]`: the face itself, then its low and high neighbour in each direction.
+    slots: [Vec<usize>; D],
 }
 
 impl<const D: usize> Immersed<D> {
@@ -118,7 +121,40 @@ impl<const D: usize> Immersed<D> {
             index.dedup();
             index
         });
-        Self { faces, reads }
+        let slots = std::array::from_fn(|a| {
+            let at = |j: usize| reads[a].partition_point(|&r| r < j);
+            faces[a]
+                .iter()
+                .flat_map(|f| {
+                    let i = f.index;
+                    std::iter::once(at(i)).chain(
+                        grid.stride
+                            .iter()
+                            .flat_map(move |&s| [at(i - s), at(i + s)]),
+                    )
+                })
+                .collect()
+        });
+        Self {
+            faces,
+            reads,
+            slots,
+        }
+    }
+
+    /// Where in `reads[a]` the blend of face `k` of component `a` finds flat index `j` (the face
+    /// or one of its neighbours, as [`Immersed::blend`] asks for them).
+    #[inline]
+    pub fn slot(&self, grid: &Grid<D>, a: usize, k: usize, j: usize) -> usize {
+        let own = &self.slots[a][k * (2 * D + 1)..(k + 1) * (2 * D + 1)];
+        let i = self.faces[a][k].index;
+        if j == i {
+            return own[0];
+        }
+        let d = (0..D)
+            .find(|&d| j + grid.stride[d] == i || j == i + grid.stride[d])
+            .unwrap_or_else(|| unreachable!("face {j} is not next to blended face {i}"));
+        own[1 + 2 * d + usize::from(j > i)]
     }
 
     /// The BDIM velocity at a face from the fluid prediction `pred(j)` (any index) of its component:

@@ -343,7 +343,7 @@ impl<const D: usize> Simulation<D> {
             p.iter_mut().for_each(|v| *v = 0.0);
         }
         let u = &self.u[self.top()];
-        self.rigid = self.couple_free_bodies(self.time, |a, j| u[a][j]);
+        self.rigid = self.couple_free_bodies(self.time, |a, _, j| u[a][j]);
         self.dt = self.next_dt().unwrap_or(self.settings.dt_max);
         Ok(())
     }
@@ -444,7 +444,7 @@ impl<const D: usize> Simulation<D> {
         // The velocity each free body leaves the step with is the momentum under its mask after the
         // projection, which is what carries the pressure impulse of the step.
         let u = &self.u[self.top()];
-        self.rigid = self.couple_free_bodies(t1, |a, j| u[a][j]);
+        self.rigid = self.couple_free_bodies(t1, |a, _, j| u[a][j]);
         self.time = t1;
         self.steps += 1;
         self.last = StepStats {
@@ -490,10 +490,13 @@ impl<const D: usize> Simulation<D> {
             let top = self.top();
             let u = &self.u[top];
             let pred = self.predictions(im, |a, j| u[a][j]);
-            let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
+            let g = &self.grid;
+            let rigid =
+                self.couple_free_bodies(self.time + dt, |a, k, j| pred[a].near(im, g, a, k, j));
             for a in 0..D {
-                for face in &im.faces[a] {
-                    let blended = blended_face(face, a, &self.grid, |j| pred[a].get(j), &rigid);
+                for (k, face) in im.faces[a].iter().enumerate() {
+                    let blended =
+                        blended_face(face, a, g, |j| pred[a].near(im, g, a, k, j), &rigid);
                     self.u[top][a][face.index] = blended;
                 }
             }
@@ -513,13 +516,14 @@ impl<const D: usize> Simulation<D> {
         let (g, nu) = (&self.grid, self.settings.nu);
         let (u, u0) = (&self.u[top], &self.u0[top]);
         let pred = self.predictions(im, |a, j| u0[a][j] + dt * rate_at(g, nu, u, a, j));
-        let rigid = self.couple_free_bodies(self.time + dt, |a, j| pred[a].get(j));
+        let rigid = self.couple_free_bodies(self.time + dt, |a, k, j| pred[a].near(im, g, a, k, j));
         std::array::from_fn(|a| {
             im.faces[a]
                 .iter()
-                .map(|face| {
-                    let blended = blended_face(face, a, g, |j| pred[a].get(j), &rigid);
-                    0.5 * (blended - pred[a].get(face.index))
+                .enumerate()
+                .map(|(k, face)| {
+                    let at = |j: usize| pred[a].near(im, g, a, k, j);
+                    0.5 * (blended_face(face, a, g, at, &rigid) - at(face.index))
                 })
                 .collect()
         })
@@ -528,11 +532,11 @@ impl<const D: usize> Simulation<D> {
     /// A stage's predicted velocity on the finest level at the faces the blend reads:
     /// `advanced(a, j)` on the faces the momentum update advances, and the step's starting value
     /// u⁰ on the others (ghosts and normal boundary faces).
-    fn predictions<'a>(
+    fn predictions(
         &self,
-        im: &'a Immersed<D>,
+        im: &Immersed<D>,
         advanced: impl Fn(usize, usize) -> f64,
-    ) -> [Prediction<'a>; D] {
+    ) -> [Prediction; D] {
         let g = &self.grid;
         let top = self.top();
         std::array::from_fn(|a| {
@@ -560,12 +564,12 @@ impl<const D: usize> Simulation<D> {
     }
 
     /// The rigid velocity of every free body at time `t` for the finest level's velocity field
-    /// `field(a, j)` (component `a` at flat index `j`): the one that leaves the fluid momentum
-    /// under the body unchanged by the blend.
+    /// `field(a, k, j)` (component `a` at flat index `j`, read by the blend of face `k`): the one
+    /// that leaves the fluid momentum under the body unchanged by the blend.
     fn couple_free_bodies(
         &self,
         t: f64,
-        field: impl Fn(usize, usize) -> f64,
+        field: impl Fn(usize, usize, usize) -> f64,
     ) -> Vec<Option<RigidVelocity<D>>> {
         let mut out = vec![None; self.bodies.len()];
         let Some(im) = &self.immersed else {
@@ -579,9 +583,9 @@ impl<const D: usize> Simulation<D> {
             .map(|k| self.free[k].map(|f| MomentumSystem::new(self.bodies[k].centre(t), f)))
             .collect();
         for a in 0..D {
-            let pred = |j: usize| field(a, j);
-            for face in &im.faces[a] {
+            for (k, face) in im.faces[a].iter().enumerate() {
                 if let Some(sys) = &mut systems[face.body] {
+                    let pred = |j: usize| field(a, k, j);
                     let increment = Immersed::blend(face, g, pred) - pred(face.index);
                     sys.add(face, a, g.face(a, g.unflat(face.index)), increment);
                 }
@@ -1002,25 +1006,29 @@ fn blended_face<const D: usize>(
     blended
 }
 
-/// One velocity component at the faces a BDIM blend reads ([`Immersed::reads`]), by sorted flat
-/// index.
-struct Prediction<'a> {
-    index: &'a [usize],
+/// One velocity component at the faces a BDIM blend reads ([`Immersed::reads`]), in their order.
+struct Prediction {
     value: Vec<f64>,
 }
 
-impl<'a> Prediction<'a> {
-    /// `value(j)` at the faces `index` (sorted).
-    fn at(index: &'a [usize], value: impl Fn(usize) -> f64) -> Self {
-        let value = index.iter().map(|&j| value(j)).collect();
-        Self { index, value }
+impl Prediction {
+    /// `value(j)` at the faces `index`.
+    fn at(index: &[usize], value: impl Fn(usize) -> f64) -> Self {
+        Self {
+            value: index.iter().map(|&j| value(j)).collect(),
+        }
     }
 
-    /// The value at face `j`, which must be one of the faces it was formed at.
-    fn get(&self, j: usize) -> f64 {
-        match self.index.binary_search(&j) {
-            Ok(k) => self.value[k],
-            Err(_) => unreachable!("face {j} is not next to a blended face"),
-        }
+    /// The value at flat index `j` read by the blend of face `k` of component `a` of `im`.
+    #[inline]
+    fn near<const D: usize>(
+        &self,
+        im: &Immersed<D>,
+        g: &Grid<D>,
+        a: usize,
+        k: usize,
+        j: usize,
+    ) -> f64 {
+        self.value[im.slot(g, a, k, j)]
     }
 }
