@@ -240,12 +240,16 @@ impl<const D: usize> CompositePoisson<D> {
             let g = self.hierarchy.grid(l);
             let v = g.cell_volume();
             let (lo, hi) = g.interior();
-            g.for_range(lo, hi, |i, p| {
-                if self.hierarchy.covered(l, p) {
-                    w[l][i] = 0.0;
-                } else {
-                    w[l][i] = (s[l][i] - mean) * v - w[l][i];
-                    worst = worst.max(w[l][i].abs() / v);
+            let (wl, sl) = (&mut w[l], &s[l]);
+            g.for_rows(lo, hi, |start, len| {
+                for i in start..start + len {
+                    wl[i] = (sl[i] - mean) * v - wl[i];
+                }
+            });
+            self.zero_covered(l, wl);
+            g.for_rows(lo, hi, |start, len| {
+                for r in &wl[start..start + len] {
+                    worst = worst.max(r.abs() / v);
                 }
             });
         }
@@ -320,18 +324,19 @@ impl<const D: usize> CompositePoisson<D> {
         let (lo, hi) = g.interior();
         for colour in 0..2 {
             fill_ghosts(g, e, gc, parent, pl);
-            g.for_range(lo, hi, |i, p| {
-                if p.iter().sum::<usize>() % 2 != colour {
-                    return;
+            // Row by row, every other cell from the row's first cell of this colour.
+            g.for_rows(lo, hi, |start, len| {
+                let first = (colour + g.unflat(start).iter().sum::<usize>()) % 2;
+                for i in (start + first..start + len).step_by(2) {
+                    let (mut diag, mut off) = (0.0, 0.0);
+                    for d in 0..D {
+                        let s = g.stride[d];
+                        let (cl, ch) = (coef[d][i], coef[d][i + s]);
+                        diag += cl + ch;
+                        off += cl * e[i - s] + ch * e[i + s];
+                    }
+                    e[i] = (k * off - r[i]) / (k * diag);
                 }
-                let (mut diag, mut off) = (0.0, 0.0);
-                for d in 0..D {
-                    let s = g.stride[d];
-                    let (cl, ch) = (coef[d][i], coef[d][i + s]);
-                    diag += cl + ch;
-                    off += cl * e[i - s] + ch * e[i + s];
-                }
-                e[i] = (k * off - r[i]) / (k * diag);
             });
         }
     }
