@@ -111,6 +111,40 @@ fn a_3d_bout_starts_forward_held_level_and_writes_3d_units() {
 }
 
 #[test]
+fn a_3d_fish_on_a_refined_level_swims_as_the_uniform_grid_of_its_finest_cells() {
+    // 26 cells per length with one refined level round the fish (52 on it) against 52 everywhere,
+    // in a deeper box (the refined box keeps two base cells clear of the top and bottom) and with
+    // more water ahead (the box holds the straight body and 0.05 L round it). Measured: peak thrust
+    // 4.6588e-5 against 4.6601e-5 N, final speed 2.95075e-3 against 2.95086e-3 m/s.
+    let dir = scratch("swim-3d-refined");
+    let uniform = BOUT_3D
+        .replace("cells_per_length = 50", "cells_per_length = 52")
+        .replace("ahead = 0.5", "ahead = 1.0")
+        .replace("half_depth = 0.2", "half_depth = 0.3");
+    let refined = uniform.replace("cells_per_length = 52", "cells_per_length = 26")
+        + "[refinement]\nlevels = 1\nband = 4\nmargin = 0.05\n";
+    let mut results = Vec::new();
+    for (name, text) in [("uniform", &uniform), ("refined", &refined)] {
+        let sub = dir.join(name);
+        std::fs::create_dir_all(&sub).unwrap();
+        let out = sub.join("out");
+        run_ok(&write_case(&sub, text), &out, &[]);
+        let csv = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+        let thrust = column(&csv, "thrust_N")
+            .iter()
+            .fold(0.0, |a: f64, &b| a.max(b));
+        let speed = *column(&csv, "speed_m_s").last().unwrap();
+        results.push((thrust, speed));
+    }
+    let ((tu, uu), (tr, ur)) = (results[0], results[1]);
+    assert!((tr - tu).abs() < 1e-3 * tu, "peak thrust {tr} against {tu}");
+    assert!((ur - uu).abs() < 1e-3 * uu, "final speed {ur} against {uu}");
+    for f in ["fields/t-000.0100.vti", "fields/level-1/t-000.0100.vti"] {
+        assert!(dir.join("refined/out").join(f).is_file(), "missing {f}");
+    }
+}
+
+#[test]
 fn a_killed_3d_run_resumes_to_the_same_series() {
     let dir = scratch("swim-3d-resume");
     let case = write_case(&dir, BOUT_3D);
