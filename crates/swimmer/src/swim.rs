@@ -39,8 +39,11 @@ impl Fluid {
     }
 }
 
-/// The box that follows the fish, in body lengths from the snout of the straight starting body
-/// (the fish lies along +x from its snout at x = 0 and swims towards −x), and its resolution.
+/// The box that follows the fish, in body lengths from x = 0, and its resolution. The straight
+/// starting body lies along +x and swims towards −x with its centroid at x = c·L/(1 m), c the
+/// centroid's distance from the snout (so its snout about 0.4 L ahead of x = 0 for a 2 cm fish):
+/// [`Swimmer::new`] scales that distance, already in metres, by L once more. Kept as it is, since
+/// the shipped database was built so; the water ahead of the snout is `ahead` less about 0.4 L.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Window {
     /// Cells per body length (L/h).
