@@ -7,7 +7,7 @@ use std::path::Path;
 #[test]
 fn every_example_loads_and_checks() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
-    let mut seen = 0;
+    let mut seen = Vec::new();
     for entry in std::fs::read_dir(&dir).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().and_then(|e| e.to_str()) != Some("toml") {
@@ -22,11 +22,14 @@ fn every_example_loads_and_checks() {
             cases::Case::load(&path).map(drop)
         };
         assert!(result.is_ok(), "{}: {:?}", path.display(), result.err());
-        seen += 1;
+        seen.push(path.file_name().unwrap().to_string_lossy().to_string());
     }
-    assert!(
-        seen >= 20,
-        "only {seen} examples found in {}",
-        dir.display()
-    );
+    for kind in [
+        "bout.toml",
+        "bout-3d.toml",
+        "cylinder-re100.toml",
+        "sweep-paper.toml",
+    ] {
+        assert!(seen.iter().any(|f| f == kind), "{kind} not among {seen:?}");
+    }
 }
