@@ -78,8 +78,13 @@ def ctrl_c_raises():
     signal.signal(signal.SIGINT, previous)
 
 
+# A run that outlasts the interruptions below by a wide margin (about 6 s on one core of the
+# project's machine; 12 s of simulated time took 1.2 s, too close to the 1.5 s timer).
+LONG = {"cells": (144, 72), "end_time": 60.0, "checkpoint_interval": 100}
+
+
 def test_ctrl_c_stops_the_run_and_resume_finishes_it_to_the_same_bytes(cli, tmp_path, ctrl_c_raises):
-    case = cylinder(cells=(144, 72), end_time=12.0, checkpoint_interval=100)
+    case = cylinder(**LONG)
     started = time.monotonic()
     timer = threading.Timer(1.5, os.kill, args=(os.getpid(), signal.SIGINT))
     timer.start()
@@ -97,7 +102,7 @@ def test_ctrl_c_stops_the_run_and_resume_finishes_it_to_the_same_bytes(cli, tmp_
 
 
 def test_a_run_in_another_thread_stops_on_its_cancel_event(cli, tmp_path):
-    case = cylinder(cells=(144, 72), end_time=12.0, checkpoint_interval=100)
+    case = cylinder(**LONG)
     cancel = threading.Event()
     raised = []
 
