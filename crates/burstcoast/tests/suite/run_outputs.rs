@@ -77,17 +77,8 @@ fn a_refined_run_writes_each_level_resumes_bit_for_bit_and_ignores_the_thread_co
     let text = CHANNEL.replace("end_time = 2.0", "end_time = 1.0")
         + "[refinement]\nlevels = 1\nband = 4\n";
     let case = write_case(&dir, &text);
-    let run_on = |threads: &str, out: &Path, extra: &[&str]| {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_burstcoast"))
-            .arg("run")
-            .arg(&case)
-            .arg("--out")
-            .arg(out)
-            .args(extra)
-            .env("RAYON_NUM_THREADS", threads)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let run_on = |threads: &str, out: &std::path::Path, extra: &[&str]| {
+        common::run_ok_on(threads, &case, out, extra)
     };
     let (one, two, broken) = (dir.join("one"), dir.join("two"), dir.join("broken"));
     run_on("1", &one, &[]);

@@ -237,16 +237,7 @@ fn a_refined_swimming_run_resumes_bit_for_bit_and_ignores_the_thread_count() {
         + "[refinement]\nlevels = 1\n";
     let case = write_case(&dir, &text);
     let run_on = |threads: &str, out: &std::path::Path, extra: &[&str]| {
-        let o = std::process::Command::new(env!("CARGO_BIN_EXE_burstcoast"))
-            .arg("run")
-            .arg(&case)
-            .arg("--out")
-            .arg(out)
-            .args(extra)
-            .env("RAYON_NUM_THREADS", threads)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        common::run_ok_on(threads, &case, out, extra)
     };
     let (one, two, broken) = (dir.join("one"), dir.join("two"), dir.join("broken"));
     run_on("1", &one, &[]);

@@ -65,6 +65,21 @@ pub fn run(case: &Path, out: &Path, extra: &[&str]) -> Output {
         .unwrap()
 }
 
+/// Like [`run_ok`], on `threads` threads (`RAYON_NUM_THREADS`).
+#[allow(dead_code)] // Only the thread-count tests pick the threads.
+pub fn run_ok_on(threads: &str, case: &Path, out: &Path, extra: &[&str]) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_burstcoast"))
+        .arg("run")
+        .arg(case)
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// Like [`run`], and asserts that it succeeded.
 pub fn run_ok(case: &Path, out: &Path, extra: &[&str]) {
     let o = run(case, out, extra);
