@@ -153,10 +153,9 @@ fn fish_3d() -> Result<Sim> {
         128,
     )?
     .with_height(Height::carangiform())?;
-    let setup = SwimSetup {
+    let setup = free_in_water(
         shape,
-        fluid: Fluid::water(),
-        window: Window {
+        Window {
             cells_per_length: 64,
             ahead: 1.0,
             behind: 3.0,
@@ -164,14 +163,7 @@ fn fish_3d() -> Result<Sim> {
             half_depth: 0.5,
             refinement: None,
         },
-        numerics: Numerics {
-            cfl: 0.125,
-            kernel_width: 1.0,
-            pressure_tolerance: 1e-4,
-            on_unconverged: flow::Unconverged::Fail,
-        },
-        motion: Motion::Free,
-    };
+    );
     Ok(Sim::Fish3(Box::new(Swimmer::<3>::new(setup)?)))
 }
 
@@ -185,10 +177,9 @@ fn fish_2d(cells: usize, refinement: Option<WindowRefinement>) -> Result<Sim> {
         0.02,
         128,
     )?;
-    let setup = SwimSetup {
+    let setup = free_in_water(
         shape,
-        fluid: Fluid::water(),
-        window: Window {
+        Window {
             cells_per_length: cells,
             ahead: 1.0,
             behind: 3.0,
@@ -196,6 +187,17 @@ fn fish_2d(cells: usize, refinement: Option<WindowRefinement>) -> Result<Sim> {
             half_depth: 0.0,
             refinement,
         },
+    );
+    Ok(Sim::Fish2(Box::new(Swimmer::<2>::new(setup)?)))
+}
+
+/// A free fish of `shape` in water in `window`, at the swimming cases' default numerics (CFL
+/// 0.125, kernel half-width 1).
+fn free_in_water(shape: FishShape, window: Window) -> SwimSetup {
+    SwimSetup {
+        shape,
+        fluid: Fluid::water(),
+        window,
         numerics: Numerics {
             cfl: 0.125,
             kernel_width: 1.0,
@@ -203,8 +205,7 @@ fn fish_2d(cells: usize, refinement: Option<WindowRefinement>) -> Result<Sim> {
             on_unconverged: flow::Unconverged::Fail,
         },
         motion: Motion::Free,
-    };
-    Ok(Sim::Fish2(Box::new(Swimmer::<2>::new(setup)?)))
+    }
 }
 
 /// Circle of D = 64 cells oscillating across a 9D × 6D box of fluid at rest (slip walls), Re 1000
