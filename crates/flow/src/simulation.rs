@@ -20,7 +20,7 @@ use crate::kernels::{at, par_fill, par_max};
 use crate::momentum::{Output, rate_at, rhs, update_range};
 use crate::multigrid::{Poisson, SolveStats};
 use crate::refine::levels::{self, LevelVelocity};
-use crate::refine::{CompositePoisson, Hierarchy};
+use crate::refine::{CompositePoisson, Hierarchy, regrid};
 use crate::rigid::{Freedom, MomentumSystem, RigidVelocity, blend_of_rigid};
 
 /// Default BDIM kernel half-width (cells): wide enough for a smooth blend, narrow enough to keep
@@ -858,6 +858,54 @@ impl<const D: usize> Simulation<D> {
         }
         self.synchronise();
         Ok(())
+    }
+
+    /// Moves the refined boxes to those of `hierarchy` (the same base grid and number of levels):
+    /// the fields are carried over (`refine::regrid`: what both boxes hold is kept, the rest
+    /// prolonged so that the field stays divergence-free and the parent levels keep their values)
+    /// and the bodies are measured on the new finest level. Fails, changing nothing, for another
+    /// base grid or level count, or if a body would not lie inside the new finest box.
+    pub fn regrid(&mut self, hierarchy: Hierarchy<D>) -> Result<(), FlowError> {
+        if hierarchy == self.hierarchy {
+            return Ok(());
+        }
+        if hierarchy.grid(0) != self.hierarchy.grid(0)
+            || hierarchy.levels() != self.hierarchy.levels()
+        {
+            return Err(FlowError::invalid_text(
+                "refinement",
+                "boxes on the same base grid with the same number of levels",
+                format!(
+                    "{} levels on a base grid of {:?} cells",
+                    hierarchy.levels(),
+                    hierarchy.grid(0).n
+                ),
+            ));
+        }
+        let top = hierarchy.levels() - 1;
+        let clear = (self.settings.kernel_width + 2.0) * hierarchy.grid(top).h;
+        bodies_inside(
+            hierarchy.grid(top),
+            &self.bodies,
+            self.time,
+            clear,
+            self.steps,
+            "finest refined box",
+        )?;
+        self.u = regrid::velocity(&self.hierarchy, &hierarchy, &self.u);
+        self.p = regrid::cells(&self.hierarchy, &hierarchy, &self.p);
+        self.u0 = (0..hierarchy.levels())
+            .map(|l| std::array::from_fn(|_| hierarchy.grid(l).zeros()))
+            .collect();
+        self.source = (0..hierarchy.levels())
+            .map(|l| hierarchy.grid(l).zeros())
+            .collect();
+        let periodic = std::array::from_fn(|d| self.bc.is_periodic(d));
+        self.pressure = Pressure::Composite(CompositePoisson::new(hierarchy.clone(), periodic));
+        self.grid = hierarchy.grid(top).clone();
+        self.hierarchy = hierarchy;
+        self.synchronise();
+        self.measure(self.time)
     }
 
     /// BDIM data of the current time level, if there are bodies.

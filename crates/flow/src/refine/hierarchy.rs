@@ -151,6 +151,16 @@ impl<const D: usize> Hierarchy<D> {
             .is_some_and(|pl| pl.covers(p.map(|x| x - GHOST)))
     }
 
+    /// The first cell of level `l` counted in level `l`'s cells from the domain's origin (0 for
+    /// the base level): the index every level of a hierarchy on the same base agrees on.
+    pub fn offset(&self, l: usize) -> [usize; D] {
+        let mut at = [0; D];
+        for pl in &self.placements[..l] {
+            at = std::array::from_fn(|d| 2 * (at[d] + pl.lo[d]));
+        }
+        at
+    }
+
     /// Interior cells of all levels together (covered ones included).
     pub fn cells(&self) -> usize {
         self.grids.iter().map(Grid::cells).sum()
@@ -175,6 +185,9 @@ mod tests {
         assert!(!h.covered(0, [3 + GHOST, 3 + GHOST]));
         assert!(!h.covered(2, [GHOST, GHOST]));
         assert_eq!(h.placement(1).parent([5, 0]), [6, 3]);
+        assert_eq!(h.offset(0), [0, 0]);
+        assert_eq!(h.offset(1), [8, 6]);
+        assert_eq!(h.offset(2), [20, 16]);
     }
 
     #[test]

@@ -8,6 +8,7 @@ pub mod faces;
 pub mod hierarchy;
 pub(crate) mod levels;
 pub mod reflux;
+pub(crate) mod regrid;
 
 pub use composite_poisson::CompositePoisson;
 pub use hierarchy::{Hierarchy, MARGIN, Placement};

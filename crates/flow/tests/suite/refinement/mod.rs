@@ -3,6 +3,7 @@
 mod bodies;
 mod composite_flow;
 mod composite_poisson;
+mod moving_boxes;
 
 use flow::Grid;
 use flow::refine::Hierarchy;
