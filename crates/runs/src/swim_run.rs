@@ -247,6 +247,9 @@ where
         crate::swim_outputs::csv(&series).as_bytes(),
     )?;
     let mut summary = crate::swim_outputs::summary(&series, case, run.case_path);
+    if let Some(refinement) = summary.get_mut("refinement").filter(|r| r.is_object()) {
+        refinement["regrids"] = swimmer.regrids().into();
+    }
     if let Some(c) = &control {
         let mass = swimmer.mass();
         write_atomic(
@@ -613,11 +616,11 @@ fn latest(dirs: &Dirs, hash: &str, monitor: &dyn Monitor) -> Result<Option<(Path
 }
 
 /// Number of values of a packed [`SwimState`] before its sample.
-const STATE_HEAD: usize = 18;
+const STATE_HEAD: usize = 22;
 
 /// The layout of a packed [`SwimState`], stored as its first value: a checkpoint of another layout
 /// is refused rather than misread.
-const STATE_LAYOUT: f64 = 3.0;
+const STATE_LAYOUT: f64 = 4.0;
 
 fn pack(s: &SwimState) -> Vec<f64> {
     let mut v = vec![
@@ -632,6 +635,8 @@ fn pack(s: &SwimState) -> Vec<f64> {
     v.extend(s.angular);
     v.extend(s.steps);
     v.push(if s.free { 1.0 } else { 0.0 });
+    v.extend([s.anchor.centre[0], s.anchor.centre[1], s.anchor.heading]);
+    v.push(s.regrids as f64);
     debug_assert_eq!(v.len(), STATE_HEAD);
     v.extend(sample_values(&s.last));
     v
@@ -675,6 +680,11 @@ fn unpack<const D: usize>(
         angular: [s[12], s[13], s[14]],
         steps: [s[15], s[16]],
         free: s[17] != 0.0,
+        anchor: Pose {
+            centre: [s[18], s[19]],
+            heading: s[20],
+        },
+        regrids: s[21] as u64,
         last,
     };
     Ok((

@@ -65,7 +65,8 @@ pub struct Window {
 /// Refined levels that hold the swimming fish: each of cells half the size of the one below, the
 /// finest around the region the fish occupies in the window (the straight body's length and the
 /// sway of its tail, widened by `margin`), every level `band` of its own cells wider than the one
-/// it holds. The window's frame keeps the fish in that region as it swims.
+/// it holds. The boxes follow the fish: they are placed again around its pose whenever its region
+/// with half the margin leaves the region they were placed around.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WindowRefinement {
     /// Levels above the window's cells, 1 to 6; the finest has `2^levels` times the cells per length.
@@ -267,17 +268,53 @@ impl SwimSetup {
         tail.max(tow).max(self.shape.length)
     }
 
-    /// The window region the finest refined level holds (m, frame coordinates) with the straight
-    /// body's snout at `snout` (m along x): snout to tail along x, the tail's sway and the
-    /// half-width across, the tallest section's semi-axis vertically, each widened by `margin`
-    /// body lengths.
-    fn refined_region<const D: usize>(&self, snout: f64, margin: f64) -> ([f64; D], [f64; D]) {
+    /// The levels on `base`: the refined boxes around the fish at `pose` (its centroid `centroid` m
+    /// behind the snout) with the window's margin, or `base` alone without refinement.
+    fn boxes_around<const D: usize>(
+        &self,
+        base: Grid<D>,
+        pose: Pose,
+        centroid: f64,
+    ) -> Result<Hierarchy<D>, SwimmerError> {
+        Ok(match self.window.refinement {
+            None => Hierarchy::new(base, &[])?,
+            Some(r) => {
+                let (lo, hi) = self.refined_region::<D>(pose, centroid, r.margin);
+                Hierarchy::around(base, r.levels, lo, hi, r.band)?
+            }
+        })
+    }
+
+    /// The window region the finest refined level holds (m, frame coordinates) for the fish at
+    /// `pose` whose centroid lies `centroid` (m) behind its snout: the straight body's axis from
+    /// snout to tail, widened across it by the tail's sway and the half-width, and all round by
+    /// `margin` body lengths; vertically the tallest section's semi-axis and the margin.
+    fn refined_region<const D: usize>(
+        &self,
+        pose: Pose,
+        centroid: f64,
+        margin: f64,
+    ) -> ([f64; D], [f64; D]) {
         let l = self.shape.length;
         let sway =
             0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width();
-        let z = self.shape.max_half_height() + margin;
-        let lo = [snout - margin * l, -(sway + margin) * l, -z * l];
-        let hi = [snout + (1.0 + margin) * l, (sway + margin) * l, z * l];
+        let (sin, cos) = pose.heading.sin_cos();
+        let forward = [-cos, -sin];
+        let snout = [0, 1].map(|d| pose.centre[d] + centroid * forward[d]);
+        let tail = [0, 1].map(|d| snout[d] - l * forward[d]);
+        let across = [sin.abs(), cos.abs()];
+        let z = (self.shape.max_half_height() + margin) * l;
+        let half = [0, 1].map(|d| (margin + sway * across[d]) * l);
+        let lo = [
+            snout[0].min(tail[0]) - half[0],
+            snout[1].min(tail[1]) - half[1],
+            -z,
+        ];
+        let hi = [
+            snout[0].max(tail[0]) + half[0],
+            snout[1].max(tail[1]) + half[1],
+            z,
+        ];
         (
             std::array::from_fn(|d| lo[d]),
             std::array::from_fn(|d| hi[d]),
@@ -365,6 +402,12 @@ pub struct Swimmer<const D: usize = 2> {
     pose: Pose,
     /// Where the window keeps the centroid (frame x), m.
     home: f64,
+    /// How far the centroid lies behind the snout along the straight body, m.
+    centroid: f64,
+    /// The pose the refined boxes were last placed around (frame coordinates).
+    anchor: Pose,
+    /// Times the refined boxes moved.
+    regrids: u64,
     /// Lab x of the frame origin, m.
     frame_position: f64,
     /// Lab x-velocity of the frame, m/s.
@@ -383,6 +426,10 @@ pub struct Swimmer<const D: usize = 2> {
 pub struct SwimState {
     /// Pose in frame coordinates (centre m, heading rad).
     pub pose: Pose,
+    /// The pose the refined boxes were last placed around (the initial pose without refinement).
+    pub anchor: Pose,
+    /// Times the refined boxes moved.
+    pub regrids: u64,
     /// Lab x of the frame origin, m.
     pub frame_position: f64,
     /// Lab x-velocity of the frame, m/s.
@@ -458,14 +505,7 @@ where
             centre: [c0[0] * l, c0[1] * l],
             heading: 0.0,
         };
-        let hierarchy = match w.refinement {
-            None => Hierarchy::new(grid, &[])?,
-            Some(r) => {
-                let snout = pose.centre[0] - c0[0];
-                let (lo, hi) = setup.refined_region::<D>(snout, r.margin);
-                Hierarchy::around(grid, r.levels, lo, hi, r.band)?
-            }
-        };
+        let hierarchy = setup.boxes_around(grid, pose, c0[0])?;
         let fish = Fish::new(&setup.shape, pose, 0.0);
         let deformation = fish.deformation().clone();
         let wetted = setup
@@ -489,6 +529,9 @@ where
             wetted,
             pose,
             home: pose.centre[0],
+            centroid: c0[0],
+            anchor: pose,
+            regrids: 0,
             frame_position: 0.0,
             frame_velocity,
             velocity: [v0; 3],
@@ -535,6 +578,7 @@ where
         let fish = Fish::new(&self.setup.shape, self.pose, t1);
         let deformation = fish.deformation().clone();
         self.sim.replace_body(0, Box::new(fish))?;
+        self.follow_with_boxes()?;
         let stats = self.sim.step()?;
         let (v, w) = match self.sim.rigid_velocity(0) {
             Some(r) if self.free => (
@@ -551,6 +595,29 @@ where
         sample.unconverged = stats.unconverged();
         self.last = sample;
         Ok(sample)
+    }
+
+    /// Moves the refined boxes onto the fish once it has left the middle of the region they were
+    /// placed around: when the region at its pose with half the margin no longer lies inside the
+    /// region at the anchor pose with the whole margin, the boxes are placed around the pose now.
+    fn follow_with_boxes(&mut self) -> Result<(), SwimmerError> {
+        let Some(r) = self.setup.window.refinement else {
+            return Ok(());
+        };
+        let (lo, hi) = self
+            .setup
+            .refined_region::<D>(self.pose, self.centroid, 0.5 * r.margin);
+        let (held_lo, held_hi) =
+            self.setup
+                .refined_region::<D>(self.anchor, self.centroid, r.margin);
+        if (0..D).all(|d| lo[d] >= held_lo[d] && hi[d] <= held_hi[d]) {
+            return Ok(());
+        }
+        self.anchor = self.pose;
+        self.regrids += 1;
+        let base = self.sim.hierarchy().grid(0).clone();
+        let boxes = self.setup.boxes_around(base, self.pose, self.centroid)?;
+        Ok(self.sim.regrid(boxes)?)
     }
 
     /// Measures forces, powers and energies at the current time `t` (`dt` is the step just taken,
@@ -648,6 +715,10 @@ where
         Ok(())
     }
 
+    /// Times the refined boxes moved with the fish so far.
+    pub fn regrids(&self) -> u64 {
+        self.regrids
+    }
     /// The last sample.
     pub fn last(&self) -> Sample {
         self.last
@@ -674,6 +745,8 @@ where
     pub fn state(&self) -> SwimState {
         SwimState {
             pose: self.pose,
+            anchor: self.anchor,
+            regrids: self.regrids,
             frame_position: self.frame_position,
             frame_velocity: self.frame_velocity,
             velocity: self.velocity,
@@ -700,8 +773,13 @@ where
         self.steps = state.steps;
         self.free = state.free;
         self.last = state.last;
+        self.anchor = state.anchor;
+        self.regrids = state.regrids;
         let fish = Fish::new(&self.setup.shape, self.pose, fields.time);
         self.sim.replace_body(0, Box::new(fish))?;
+        let base = self.sim.hierarchy().grid(0).clone();
+        let boxes = self.setup.boxes_around(base, self.anchor, self.centroid)?;
+        self.sim.regrid(boxes)?;
         self.sim.restore(
             fields.velocity,
             fields.pressure,

@@ -226,7 +226,8 @@ fn a_killed_swimming_run_resumes_to_the_same_series() {
 }
 
 #[test]
-fn a_refined_swimming_run_resumes_bit_for_bit_and_ignores_the_thread_count() {
+fn a_refined_swimming_run_whose_boxes_follow_the_fish_resumes_bit_for_bit_and_ignores_the_thread_count()
+ {
     // 26 cells per length is too coarse for the body alone; one refined level around the fish
     // gives it 52.
     let dir = scratch("swim-refined");
@@ -234,7 +235,7 @@ fn a_refined_swimming_run_resumes_bit_for_bit_and_ignores_the_thread_count() {
         .replace("cells_per_length = 52", "cells_per_length = 26")
         .replace("duration = 0.16", "duration = 0.12")
         .replace("ahead = 0.5", "ahead = 1.0")
-        + "[refinement]\nlevels = 1\n";
+        + "[refinement]\nlevels = 1\nmargin = 0.02\n";
     let case = write_case(&dir, &text);
     let run_on = |threads: &str, out: &std::path::Path, extra: &[&str]| {
         common::run_ok_on(threads, &case, out, extra)
@@ -242,7 +243,9 @@ fn a_refined_swimming_run_resumes_bit_for_bit_and_ignores_the_thread_count() {
     let (one, two, broken) = (dir.join("one"), dir.join("two"), dir.join("broken"));
     run_on("1", &one, &[]);
     run_on("2", &two, &[]);
-    run_on("2", &broken, &["--stop-after", "40"]);
+    // The boxes follow the fish's recoil within this small margin: the run resumes from its
+    // checkpoint at 0.04 s, after some of their moves and before others.
+    run_on("2", &broken, &["--stop-after", "100"]);
     run_on("1", &broken, &["--resume"]);
     assert_same_files(&one, &two, &["samples.csv", "vorticity.gif"]);
     assert_same_files(&one, &broken, &["samples.csv", "vorticity.gif"]);
@@ -253,7 +256,12 @@ fn a_refined_swimming_run_resumes_bit_for_bit_and_ignores_the_thread_count() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(one.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["refinement"]["finest_cells_per_length"], 52);
-    let coarse = write_case(&dir, &text.replace("[refinement]\nlevels = 1\n", ""));
+    let regrids = summary["refinement"]["regrids"].as_u64().unwrap();
+    assert!(regrids >= 3, "the boxes moved {regrids} times");
+    let coarse = write_case(
+        &dir,
+        &text.replace("[refinement]\nlevels = 1\nmargin = 0.02\n", ""),
+    );
     let err = run_err(&coarse, &dir.join("coarse"), &[]);
     assert!(err.contains("window.cells_per_length"), "{err}");
 }
