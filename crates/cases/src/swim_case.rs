@@ -317,6 +317,9 @@ pub struct RunSpec {
     pub field_times: Vec<f64>,
     /// Colour limit of the vorticity pictures, 1/s (default 20 f).
     pub vorticity_limit: Option<f64>,
+    /// Outline every refined level's box in the vorticity pictures and the GIF (default false).
+    #[serde(default)]
+    pub picture_levels: bool,
     /// A `glide.csv` written by a tow sweep (relative to the case file): adds the drag
     /// amplification β = C_D / C_D,glide(U) to the outputs.
     pub glide: Option<std::path::PathBuf>,

@@ -52,6 +52,9 @@ pub struct Frame {
     pub extent: [f64; 4],
     /// Simulated time of the snapshot in s.
     pub time: f64,
+    /// Rectangles `[xmin, xmax, ymin, ymax]` (m) outlined in [`BODY`] grey, e.g. the refined
+    /// levels' boxes; empty for none.
+    pub outlines: Vec<[f64; 4]>,
 }
 
 /// Checks that `frame`'s arrays match its size and that the picture at `scale` stays within
@@ -130,6 +133,50 @@ fn palette() -> Vec<u8> {
     p
 }
 
+/// A frame's outlines in picture pixels: first and last column, first and last row (row 0 at the
+/// top), each clamped to the picture.
+struct Outlines(Vec<[u32; 4]>);
+
+impl Outlines {
+    fn of(frame: &Frame, w: u32, h: u32) -> Self {
+        let [x0, x1, y0, y1] = frame.extent;
+        // The first pixel from `at` pixels in (`far`: the last before it), to a billionth of one.
+        let pixel = |at: f64, n: u32, far: bool| -> u32 {
+            let p = if far {
+                (at - 1e-9).ceil() - 1.0
+            } else {
+                (at + 1e-9).floor()
+            };
+            p.clamp(0.0, (n - 1) as f64) as u32
+        };
+        let col = |x: f64| (x - x0) / (x1 - x0) * w as f64;
+        let row = |y: f64| (y1 - y) / (y1 - y0) * h as f64;
+        Self(
+            frame
+                .outlines
+                .iter()
+                .map(|b| {
+                    [
+                        pixel(col(b[0]), w, false),
+                        pixel(col(b[1]), w, true),
+                        pixel(row(b[3]), h, false),
+                        pixel(row(b[2]), h, true),
+                    ]
+                })
+                .collect(),
+        )
+    }
+
+    /// Whether pixel `(col, row)` lies on an outline.
+    fn hit(&self, col: u32, row: u32) -> bool {
+        self.0.iter().any(|&[c0, c1, r0, r1]| {
+            let along_rows = (col == c0 || col == c1) && (r0..=r1).contains(&row);
+            let along_cols = (row == r0 || row == r1) && (c0..=c1).contains(&col);
+            along_rows || along_cols
+        })
+    }
+}
+
 /// The cell shown at picture row `row` (0 = top), column `col`, at `scale` pixels per cell.
 fn cell(frame: &Frame, scale: u32, col: u32, row: u32) -> usize {
     let i = (col / scale) as usize;
@@ -138,16 +185,17 @@ fn cell(frame: &Frame, scale: u32, col: u32, row: u32) -> usize {
 }
 
 /// Renders `frame` as an RGB picture of `nx·scale × ny·scale` pixels: the vorticity in the
-/// diverging colour map saturating at ±`limit` (1/s), solid cells (mask > 0.5) in [`BODY`] grey,
-/// y up (row 0 is `ymax`).
+/// diverging colour map saturating at ±`limit` (1/s), solid cells (mask > 0.5) and the outlines
+/// in [`BODY`] grey, y up (row 0 is `ymax`).
 ///
 /// Errors: a limit that is not finite and positive, a zero scale, arrays that do not match the
 /// frame size, or a picture above [`MAX_PIXELS`].
 pub fn render(frame: &Frame, limit: f64, scale: u32) -> Result<RgbImage> {
     let (w, h) = check(frame, limit, scale)?;
+    let outlines = Outlines::of(frame, w, h);
     Ok(RgbImage::from_fn(w, h, |col, row| {
         let c = cell(frame, scale, col, row);
-        image::Rgb(if frame.mask[c] > 0.5 {
+        image::Rgb(if frame.mask[c] > 0.5 || outlines.hit(col, row) {
             BODY
         } else {
             colour(frame.vorticity[c], limit)
@@ -280,11 +328,12 @@ impl GifRecorder {
             )));
         }
         let (w, h) = check(frame, limit, self.scale)?;
+        let outlines = Outlines::of(frame, w, h);
         self.pixels.clear();
         for row in 0..h {
             self.pixels.extend((0..w).map(|col| {
                 let c = cell(frame, self.scale, col, row);
-                if frame.mask[c] > 0.5 {
+                if frame.mask[c] > 0.5 || outlines.hit(col, row) {
                     BODY_INDEX
                 } else {
                     level(frame.vorticity[c], limit)
@@ -381,7 +430,44 @@ mod tests {
             mask,
             extent: [0.0, 0.4, -0.15, 0.15],
             time,
+            outlines: Vec::new(),
         }
+    }
+
+    #[test]
+    fn an_outline_is_drawn_in_grey_on_the_rectangle_and_nowhere_else() {
+        let mut f = frame(0.0);
+        f.mask = vec![0.0; 12];
+        // Cells are 0.1 m; at 10 pixels per cell the rectangle spans columns 10..=29 and, y up,
+        // rows 5..=24 of the 40 × 30 picture.
+        f.outlines = vec![[0.1, 0.3, -0.1, 0.1]];
+        let img = render(&f, 2.0, 10).unwrap();
+        let grey = |x: u32, y: u32| img.get_pixel(x, y).0 == BODY;
+        for (x, y) in [
+            (10, 5),
+            (29, 5),
+            (10, 24),
+            (29, 24),
+            (20, 5),
+            (10, 15),
+            (29, 12),
+            (15, 24),
+        ] {
+            assert!(grey(x, y), "({x}, {y}) is on the outline");
+        }
+        for (x, y) in [
+            (9, 5),
+            (30, 5),
+            (20, 4),
+            (20, 25),
+            (20, 15),
+            (0, 0),
+            (39, 29),
+        ] {
+            assert!(!grey(x, y), "({x}, {y}) is off the outline");
+        }
+        let plain = render(&frame(0.0), 2.0, 10).unwrap();
+        assert_ne!(img, plain);
     }
 
     #[test]

@@ -173,7 +173,7 @@ where
     loop {
         let now = swimmer.last().time;
         if next_picture as f64 * case.run.picture_interval <= now + 1e-12 {
-            let frame = frame(&swimmer);
+            let frame = frame(&swimmer, case.run.picture_levels);
             save_frame(&dirs.frame(next_picture), &frame)?;
             if next_picture % PNG_EVERY == 0 {
                 let png = dirs.pictures().join(format!("t-{:08.4}.png", frame.time));
@@ -422,13 +422,25 @@ fn due(t: f64, interval: f64) -> u64 {
 const PICTURE_WIDTH: usize = 800;
 
 /// The vorticity picture of the current flow: ω_z and the body mask, in 3D on the horizontal
-/// plane z = 0 the fish swims in, each cell from the finest level that holds it.
-fn frame<const D: usize>(swimmer: &Swimmer<D>) -> Frame
+/// plane z = 0 the fish swims in, each cell from the finest level that holds it; with `levels`, the
+/// refined levels' boxes outlined.
+fn frame<const D: usize>(swimmer: &Swimmer<D>, levels: bool) -> Frame
 where
     Fish: flow::Body<D>,
 {
     let sim = swimmer.simulation();
     let g = sim.hierarchy().grid(0);
+    let outlines = if levels {
+        (1..sim.hierarchy().levels())
+            .map(|l| {
+                let b = sim.hierarchy().grid(l);
+                let x = b.origin[0] + swimmer.frame_position();
+                [x, x + b.length(0), b.origin[1], b.origin[1] + b.length(1)]
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
     let levels = sim.hierarchy().levels();
     // The finest level's cells over the whole window, at most PICTURE_WIDTH across.
     let k = (0..levels)
@@ -469,6 +481,7 @@ where
         mask,
         extent: [x0, x0 + g.length(0), g.origin[1], g.origin[1] + g.length(1)],
         time: sim.time(),
+        outlines,
     }
 }
 
@@ -485,9 +498,10 @@ fn mid_plane(values: &[f64], n: [usize; 3]) -> Vec<f64> {
     }
 }
 
-/// A frame as little-endian bytes: nx, ny (u64), time and extent (f64), vorticity (f32), mask (u8).
+/// A frame as little-endian bytes: nx, ny (u64), time and extent (f64), vorticity (f32), mask (u8),
+/// the number of outlines (u64) and each outline's four bounds (f64).
 fn save_frame(path: &Path, f: &Frame) -> Result<()> {
-    let mut b = Vec::with_capacity(48 + 5 * f.vorticity.len());
+    let mut b = Vec::with_capacity(64 + 5 * f.vorticity.len() + 32 * f.outlines.len());
     b.extend_from_slice(&(f.nx as u64).to_le_bytes());
     b.extend_from_slice(&(f.ny as u64).to_le_bytes());
     for v in std::iter::once(f.time).chain(f.extent) {
@@ -501,6 +515,10 @@ fn save_frame(path: &Path, f: &Frame) -> Result<()> {
             .iter()
             .map(|m| (m.clamp(0.0, 1.0) * 255.0).round() as u8),
     );
+    b.extend_from_slice(&(f.outlines.len() as u64).to_le_bytes());
+    for v in f.outlines.iter().flatten() {
+        b.extend_from_slice(&v.to_le_bytes());
+    }
     Ok(write_atomic(path, &b)?)
 }
 
@@ -513,7 +531,12 @@ fn load_frame(path: &Path) -> Result<Frame> {
     let nx = u64_at(0).ok_or_else(bad)? as usize;
     let ny = u64_at(8).ok_or_else(bad)? as usize;
     let n = nx.checked_mul(ny).ok_or_else(bad)?;
-    if b.len() != 56 + 5 * n {
+    let tail = n
+        .checked_mul(5)
+        .and_then(|m| m.checked_add(56))
+        .ok_or_else(bad)?;
+    let boxes = u64_at(tail).ok_or_else(bad)? as usize;
+    if Some(b.len()) != boxes.checked_mul(32).and_then(|m| m.checked_add(tail + 8)) {
         return Err(bad());
     }
     let f64_at = |i: usize| f64::from_bits(u64_at(i).unwrap_or(0));
@@ -523,7 +546,13 @@ fn load_frame(path: &Path) -> Result<Frame> {
             f32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]) as f64
         })
         .collect();
-    let mask = b[56 + 4 * n..].iter().map(|&m| m as f64 / 255.0).collect();
+    let mask = b[56 + 4 * n..tail]
+        .iter()
+        .map(|&m| m as f64 / 255.0)
+        .collect();
+    let outlines = (0..boxes)
+        .map(|k| std::array::from_fn(|j| f64_at(tail + 8 + 32 * k + 8 * j)))
+        .collect();
     Ok(Frame {
         nx,
         ny,
@@ -531,6 +560,7 @@ fn load_frame(path: &Path) -> Result<Frame> {
         mask,
         extent: [f64_at(24), f64_at(32), f64_at(40), f64_at(48)],
         time: f64_at(16),
+        outlines,
     })
 }
 
@@ -858,5 +888,35 @@ impl Dirs {
     }
     fn holds_run(&self) -> bool {
         self.checkpoints().exists() || self.root.join("summary.json").exists()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_saved_frame_loads_back_with_its_outlines_and_a_cut_one_is_refused() {
+        let dir = std::env::temp_dir().join(format!("burstcoast-frame-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("f.bin");
+        let mut f = Frame {
+            nx: 3,
+            ny: 2,
+            vorticity: vec![-1.0, 0.0, 1.0, 2.0, -2.0, 0.5],
+            mask: vec![0.0, 0.0, 1.0, 0.0, 0.0, 0.0],
+            extent: [0.0, 0.3, -0.1, 0.1],
+            time: 0.25,
+            outlines: vec![[0.05, 0.25, -0.05, 0.05], [0.1, 0.2, -0.02, 0.02]],
+        };
+        for boxes in [2, 0] {
+            f.outlines.truncate(boxes);
+            save_frame(&path, &f).unwrap();
+            assert_eq!(load_frame(&path).unwrap(), f);
+        }
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 1]).unwrap();
+        assert!(load_frame(&path).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

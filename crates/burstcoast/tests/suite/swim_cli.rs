@@ -235,6 +235,10 @@ fn a_refined_swimming_run_whose_boxes_follow_the_fish_resumes_bit_for_bit_and_ig
         .replace("cells_per_length = 52", "cells_per_length = 26")
         .replace("duration = 0.16", "duration = 0.12")
         .replace("ahead = 0.5", "ahead = 1.0")
+        .replace(
+            "field_times = [0.05]",
+            "field_times = [0.05]\npicture_levels = true",
+        )
         + "[refinement]\nlevels = 1\nmargin = 0.02\n";
     let case = write_case(&dir, &text);
     let run_on = |threads: &str, out: &std::path::Path, extra: &[&str]| {
