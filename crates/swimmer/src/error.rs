@@ -15,6 +15,22 @@ pub enum SwimmerError {
         /// The value given.
         value: f64,
     },
+    /// A fish that has swum towards a side of its window needs refined boxes beyond it.
+    #[error(
+        "window: at t = {time:.4} s the fish (centroid at x = {x:.3} L, y = {y:.3} L in the window, heading {heading:.3} rad) needs refined boxes the window cannot hold; widen it (window.half_height, window.ahead, window.behind): {reason}"
+    )]
+    BoxesOutsideWindow {
+        /// Simulated time, s.
+        time: f64,
+        /// Centroid in the window, body lengths.
+        x: f64,
+        /// Centroid in the window, body lengths.
+        y: f64,
+        /// Heading, rad.
+        heading: f64,
+        /// What the boxes could not do.
+        reason: String,
+    },
     /// The flow solver refused the set-up or failed (e.g. diverged).
     #[error(transparent)]
     Flow(#[from] flow::FlowError),

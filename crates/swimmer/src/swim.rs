@@ -616,7 +616,17 @@ where
         self.anchor = self.pose;
         self.regrids += 1;
         let base = self.sim.hierarchy().grid(0).clone();
-        let boxes = self.setup.boxes_around(base, self.pose, self.centroid)?;
+        let l = self.setup.shape.length;
+        let boxes = self
+            .setup
+            .boxes_around(base, self.pose, self.centroid)
+            .map_err(|e| SwimmerError::BoxesOutsideWindow {
+                time: self.sim.time(),
+                x: self.pose.centre[0] / l,
+                y: self.pose.centre[1] / l,
+                heading: self.pose.heading,
+                reason: e.to_string(),
+            })?;
         Ok(self.sim.regrid(boxes)?)
     }
 
@@ -887,6 +897,74 @@ mod tests {
     use super::*;
     use crate::{Profile, Undulation};
     use std::f64::consts::PI;
+
+    /// A free 2 cm fish in a window of ±`half_height` L at 26 cells/L with one refined level and
+    /// a margin of 0.05 L.
+    fn refined_swimmer(half_height: f64) -> Swimmer<2> {
+        let shape = FishShape::new(
+            Profile::carangiform(),
+            Undulation::continuous(10.0, 0.11).unwrap(),
+            0.02,
+            64,
+        )
+        .unwrap();
+        Swimmer::<2>::new(SwimSetup {
+            shape,
+            fluid: Fluid::water(),
+            window: Window {
+                cells_per_length: 26,
+                ahead: 1.0,
+                behind: 1.0,
+                half_height,
+                half_depth: 0.0,
+                refinement: Some(WindowRefinement {
+                    levels: 1,
+                    band: 8,
+                    margin: 0.05,
+                }),
+            },
+            numerics: Numerics {
+                cfl: 0.125,
+                kernel_width: 1.0,
+                pressure_tolerance: 1e-4,
+                on_unconverged: flow::Unconverged::Fail,
+            },
+            motion: Motion::Free,
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn the_boxes_move_with_a_fish_that_drifts_and_a_drift_the_window_cannot_follow_is_named() {
+        let l = 0.02;
+        let mut s = refined_swimmer(0.75);
+        let first = s.sim.hierarchy().grid(1).clone();
+        // Within half the margin: the boxes stay.
+        s.pose.centre[1] += 0.02 * l;
+        s.follow_with_boxes().unwrap();
+        assert_eq!(s.regrids(), 0);
+        // Beyond it: the boxes are placed around the fish again, the finest box shifted with it.
+        s.pose.centre[1] += 0.1 * l;
+        s.follow_with_boxes().unwrap();
+        assert_eq!(s.regrids(), 1);
+        let moved = s.sim.hierarchy().grid(1);
+        let shift = moved.origin[1] - first.origin[1];
+        assert!(
+            (shift - 0.12 * l).abs() <= 2.0 * s.sim.hierarchy().grid(0).h,
+            "{shift} m"
+        );
+        assert_eq!(moved.n, first.n);
+        // A turn widens the region across the window.
+        s.pose.heading = 0.3;
+        s.follow_with_boxes().unwrap();
+        assert_eq!(s.regrids(), 2);
+        assert!(s.sim.hierarchy().grid(1).n[1] > first.n[1]);
+        // Out towards the window's side: refused, naming the window.
+        s.pose.centre[1] = 0.5 * l;
+        let e = s.follow_with_boxes().unwrap_err();
+        assert!(matches!(e, SwimmerError::BoxesOutsideWindow { .. }), "{e}");
+        assert!(e.to_string().starts_with("window: at t = 0.0000 s"), "{e}");
+    }
 
     /// ∫ P_body dt and the body's ΔKE over one tail beat of an undulating fish whose rigid motion is
     /// prescribed (a surge from rest, a sway and a yaw oscillation), sampled on steps that vary
