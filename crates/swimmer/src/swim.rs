@@ -173,8 +173,7 @@ impl SwimSetup {
             "a finite length of at least 0.5 body lengths of water behind the tail",
             w.behind,
         )?;
-        let sway =
-            0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width();
+        let sway = self.sway();
         require(
             w.half_height.is_finite() && w.half_height >= sway + 0.25,
             "window.half_height",
@@ -268,18 +267,27 @@ impl SwimSetup {
         tail.max(tow).max(self.shape.length)
     }
 
+    /// How far the swimming body reaches across its axis, body lengths: half the tail's
+    /// peak-to-peak excursion and the largest half-width (the tail amplitude is solved for, so
+    /// a run keeps this).
+    fn sway(&self) -> f64 {
+        0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width()
+    }
+
     /// The levels on `base`: the refined boxes around the fish at `pose` (its centroid `centroid` m
-    /// behind the snout) with the window's margin, or `base` alone without refinement.
+    /// behind the snout, its [`SwimSetup::sway`] `sway`) with the window's margin, or `base` alone
+    /// without refinement.
     fn boxes_around<const D: usize>(
         &self,
         base: Grid<D>,
         pose: Pose,
         centroid: f64,
+        sway: f64,
     ) -> Result<Hierarchy<D>, SwimmerError> {
         Ok(match self.window.refinement {
             None => Hierarchy::new(base, &[])?,
             Some(r) => {
-                let (lo, hi) = self.refined_region::<D>(pose, centroid, r.margin);
+                let (lo, hi) = self.refined_region::<D>(pose, centroid, sway, r.margin);
                 Hierarchy::around(base, r.levels, lo, hi, r.band)?
             }
         })
@@ -287,17 +295,16 @@ impl SwimSetup {
 
     /// The window region the finest refined level holds (m, frame coordinates) for the fish at
     /// `pose` whose centroid lies `centroid` (m) behind its snout: the straight body's axis from
-    /// snout to tail, widened across it by the tail's sway and the half-width, and all round by
-    /// `margin` body lengths; vertically the tallest section's semi-axis and the margin.
+    /// snout to tail, widened across it by `sway` (body lengths, [`SwimSetup::sway`]), and all
+    /// round by `margin` body lengths; vertically the tallest section's semi-axis and the margin.
     fn refined_region<const D: usize>(
         &self,
         pose: Pose,
         centroid: f64,
+        sway: f64,
         margin: f64,
     ) -> ([f64; D], [f64; D]) {
         let l = self.shape.length;
-        let sway =
-            0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width();
         let (sin, cos) = pose.heading.sin_cos();
         let forward = [-cos, -sin];
         let snout = [0, 1].map(|d| pose.centre[d] + centroid * forward[d]);
@@ -404,6 +411,8 @@ pub struct Swimmer<const D: usize = 2> {
     home: f64,
     /// How far the centroid lies behind the snout along the straight body, m.
     centroid: f64,
+    /// How far the body reaches across its axis ([`SwimSetup::sway`]), body lengths.
+    sway: f64,
     /// The pose the refined boxes were last placed around (frame coordinates).
     anchor: Pose,
     /// Times the refined boxes moved.
@@ -505,7 +514,8 @@ where
             centre: [c0[0] * l, c0[1] * l],
             heading: 0.0,
         };
-        let hierarchy = setup.boxes_around(grid, pose, c0[0])?;
+        let sway = setup.sway();
+        let hierarchy = setup.boxes_around(grid, pose, c0[0], sway)?;
         let fish = Fish::new(&setup.shape, pose, 0.0);
         let deformation = fish.deformation().clone();
         let wetted = setup
@@ -530,6 +540,7 @@ where
             pose,
             home: pose.centre[0],
             centroid: c0[0],
+            sway,
             anchor: pose,
             regrids: 0,
             frame_position: 0.0,
@@ -604,12 +615,13 @@ where
         let Some(r) = self.setup.window.refinement else {
             return Ok(());
         };
+        let (c, sway) = (self.centroid, self.sway);
         let (lo, hi) = self
             .setup
-            .refined_region::<D>(self.pose, self.centroid, 0.5 * r.margin);
-        let (held_lo, held_hi) =
-            self.setup
-                .refined_region::<D>(self.anchor, self.centroid, r.margin);
+            .refined_region::<D>(self.pose, c, sway, 0.5 * r.margin);
+        let (held_lo, held_hi) = self
+            .setup
+            .refined_region::<D>(self.anchor, c, sway, r.margin);
         if (0..D).all(|d| lo[d] >= held_lo[d] && hi[d] <= held_hi[d]) {
             return Ok(());
         }
@@ -619,7 +631,7 @@ where
         let l = self.setup.shape.length;
         let boxes = self
             .setup
-            .boxes_around(base, self.pose, self.centroid)
+            .boxes_around(base, self.pose, self.centroid, self.sway)
             .map_err(|e| SwimmerError::BoxesOutsideWindow {
                 time: self.sim.time(),
                 x: self.pose.centre[0] / l,
@@ -788,7 +800,9 @@ where
         let fish = Fish::new(&self.setup.shape, self.pose, fields.time);
         self.sim.replace_body(0, Box::new(fish))?;
         let base = self.sim.hierarchy().grid(0).clone();
-        let boxes = self.setup.boxes_around(base, self.anchor, self.centroid)?;
+        let boxes = self
+            .setup
+            .boxes_around(base, self.anchor, self.centroid, self.sway)?;
         self.sim.regrid(boxes)?;
         self.sim.restore(
             fields.velocity,
