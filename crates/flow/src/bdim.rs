@@ -3,6 +3,7 @@
 
 use crate::body::{Body, mu0, mu1};
 use crate::grid::{GHOST, Grid};
+use rayon::prelude::*;
 
 /// BDIM data of one velocity face.
 #[derive(Clone, Debug)]
@@ -60,21 +61,14 @@ impl<const D: usize> Immersed<D> {
                 } else {
                     [0.0; D]
                 };
-                let v = b.velocity(x, t)[a];
-                let v_nb = std::array::from_fn(|j| {
-                    let mut lo_x = x;
-                    let mut hi_x = x;
-                    lo_x[j] -= grid.h;
-                    hi_x[j] += grid.h;
-                    [b.velocity(lo_x, t)[a], b.velocity(hi_x, t)[a]]
-                });
+                // The velocities are set below, once per position for all faces that read it.
                 Some(BodyFace {
                     index: i,
                     body: k,
                     mu0: m0,
                     mu1n: n.map(|c| c * m1),
-                    v,
-                    v_nb,
+                    v: 0.0,
+                    v_nb: [[0.0; 2]; D],
                 })
             };
             // Bodies' search boxes may overlap; one body's faces are distinct.
@@ -107,6 +101,11 @@ impl<const D: usize> Immersed<D> {
                         faces[a].push(face);
                     }
                 }
+            }
+        }
+        for (a, faces) in faces.iter_mut().enumerate() {
+            for (k, body) in bodies.iter().enumerate() {
+                set_velocities(grid, a, k, body.as_ref(), t, faces);
             }
         }
         let reads = std::array::from_fn(|a| {
@@ -171,5 +170,38 @@ impl<const D: usize> Immersed<D> {
             ddn += face.mu1n[j] * (fp - fm) / (2.0 * grid.h);
         }
         face.v + face.mu0 * f0 + ddn
+    }
+}
+
+/// Sets `v` and `v_nb` of body `k`'s faces of component `a`: its velocity at each face and at the
+/// faces next to it, evaluated once per position (up to 2D + 1 faces read each one), as the blend
+/// reads them.
+fn set_velocities<const D: usize>(
+    grid: &Grid<D>,
+    a: usize,
+    k: usize,
+    body: &dyn Body<D>,
+    t: f64,
+    faces: &mut [BodyFace<D>],
+) {
+    let mut at: Vec<usize> = faces
+        .iter()
+        .filter(|f| f.body == k)
+        .flat_map(|f| {
+            let i = f.index;
+            std::iter::once(i).chain(grid.stride.iter().flat_map(move |&s| [i - s, i + s]))
+        })
+        .collect();
+    at.sort_unstable();
+    at.dedup();
+    let v: Vec<f64> = at
+        .par_iter()
+        .map(|&i| body.velocity(grid.face(a, grid.unflat(i)), t)[a])
+        .collect();
+    let of = |j: usize| v[at.partition_point(|&r| r < j)];
+    for f in faces.iter_mut().filter(|f| f.body == k) {
+        let i = f.index;
+        f.v = of(i);
+        f.v_nb = std::array::from_fn(|j| [of(i - grid.stride[j]), of(i + grid.stride[j])]);
     }
 }
