@@ -108,18 +108,7 @@ impl<const D: usize> Immersed<D> {
                 set_velocities(grid, a, k, body.as_ref(), t, faces);
             }
         }
-        let reads = std::array::from_fn(|a| {
-            let mut index: Vec<usize> = faces[a]
-                .iter()
-                .flat_map(|f| {
-                    let i = f.index;
-                    std::iter::once(i).chain(grid.stride.iter().flat_map(move |&s| [i - s, i + s]))
-                })
-                .collect();
-            index.sort_unstable();
-            index.dedup();
-            index
-        });
+        let reads = std::array::from_fn(|a| read_positions(grid, faces[a].iter()));
         let slots = std::array::from_fn(|a| {
             let at = |j: usize| reads[a].partition_point(|&r| r < j);
             faces[a]
@@ -184,16 +173,7 @@ fn set_velocities<const D: usize>(
     t: f64,
     faces: &mut [BodyFace<D>],
 ) {
-    let mut at: Vec<usize> = faces
-        .iter()
-        .filter(|f| f.body == k)
-        .flat_map(|f| {
-            let i = f.index;
-            std::iter::once(i).chain(grid.stride.iter().flat_map(move |&s| [i - s, i + s]))
-        })
-        .collect();
-    at.sort_unstable();
-    at.dedup();
+    let at = read_positions(grid, faces.iter().filter(|f| f.body == k));
     let v: Vec<f64> = at
         .par_iter()
         .map(|&i| body.velocity(grid.face(a, grid.unflat(i)), t)[a])
@@ -204,4 +184,21 @@ fn set_velocities<const D: usize>(
         f.v = of(i);
         f.v_nb = std::array::from_fn(|j| [of(i - grid.stride[j]), of(i + grid.stride[j])]);
     }
+}
+
+/// The flat indices the blends of `faces` read (each face and its low and high neighbour in every
+/// direction), sorted, each once.
+fn read_positions<'a, const D: usize>(
+    grid: &Grid<D>,
+    faces: impl Iterator<Item = &'a BodyFace<D>>,
+) -> Vec<usize> {
+    let mut at: Vec<usize> = faces
+        .flat_map(|f| {
+            let i = f.index;
+            std::iter::once(i).chain(grid.stride.iter().flat_map(move |&s| [i - s, i + s]))
+        })
+        .collect();
+    at.sort_unstable();
+    at.dedup();
+    at
 }
