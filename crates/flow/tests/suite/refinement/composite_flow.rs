@@ -12,7 +12,7 @@ fn nested<const D: usize>(n: usize, levels: usize) -> Hierarchy<D> {
     super::nested(n, levels, 2.0 * PI)
 }
 
-fn flow<const D: usize>(h: Hierarchy<D>, nu: f64) -> Simulation<D> {
+pub(super) fn flow<const D: usize>(h: Hierarchy<D>, nu: f64) -> Simulation<D> {
     let finest = h.grid(h.levels() - 1).h;
     let mut settings = FlowSettings::new(nu, 1.0, finest);
     settings.pressure_tolerance = 1e-10;
@@ -31,7 +31,7 @@ fn run_to<const D: usize>(f: &mut Simulation<D>, t_end: f64) {
 
 /// Relative L2 error of every level's faces of its composite cells (low faces of the cells no
 /// finer level covers) against `exact(component, position)`.
-fn composite_error<const D: usize>(
+pub(super) fn composite_error<const D: usize>(
     f: &Simulation<D>,
     exact: impl Fn(usize, [f64; D]) -> f64,
 ) -> f64 {
@@ -143,7 +143,7 @@ fn a_composite_pressure_solve_that_misses_its_tolerance_stops_the_step_unless_al
     assert_eq!(run(true).unwrap().unconverged(), 2);
 }
 
-fn taylor_green(nu: f64, t: f64) -> impl Fn(usize, [f64; 2]) -> f64 {
+pub(super) fn taylor_green(nu: f64, t: f64) -> impl Fn(usize, [f64; 2]) -> f64 {
     move |a, x| {
         let decay = (-2.0 * nu * t).exp();
         if a == 0 {

@@ -3,9 +3,9 @@
 //! vortex on a box that travels across the flow converges at second order, its regrids adding
 //! less than half the error of the box held still.
 
+use super::composite_flow::{composite_error, flow, taylor_green};
 use flow::Grid;
 use flow::refine::Hierarchy;
-use flow::{Boundaries, FlowSettings, Simulation};
 use std::f64::consts::PI;
 
 /// Three levels on `n` base cells of `[0, 2π]^D`, each box a quarter of the base's cells per
@@ -18,13 +18,6 @@ fn shifted<const D: usize>(n: usize, shift: [[usize; D]; 2]) -> Hierarchy<D> {
     let two = std::array::from_fn(|d| 2 + shift[1][d]);
     let boxes = [one, two].map(|lo: [usize; D]| (lo, lo.map(|c| c + size)));
     Hierarchy::new(base, &boxes).unwrap()
-}
-
-fn flow<const D: usize>(h: Hierarchy<D>, nu: f64) -> Simulation<D> {
-    let finest = h.grid(h.levels() - 1).h;
-    let mut settings = FlowSettings::new(nu, 1.0, finest);
-    settings.pressure_tolerance = 1e-10;
-    Simulation::refined(h, Boundaries::periodic(), settings, Vec::new(), false).unwrap()
 }
 
 fn largest(values: impl Iterator<Item = f64>) -> f64 {
@@ -54,17 +47,6 @@ fn a_uniform_stream_through_moving_boxes_stays_uniform_to_round_off() {
     }
     check::<2>();
     check::<3>();
-}
-
-fn taylor_green(nu: f64, t: f64) -> impl Fn(usize, [f64; 2]) -> f64 {
-    move |a, x| {
-        let decay = (-2.0 * nu * t).exp();
-        if a == 0 {
-            x[0].cos() * x[1].sin() * decay
-        } else {
-            -x[0].sin() * x[1].cos() * decay
-        }
-    }
 }
 
 fn abc(a: usize, x: [f64; 3]) -> f64 {
@@ -159,24 +141,7 @@ fn taylor_green_error(n: usize, boxes: Boxes) -> (f64, usize) {
             }
         }
     }
-    let exact = taylor_green(nu, t_end);
-    let h = f.hierarchy();
-    let (mut e, mut m) = (0.0, 0.0);
-    for l in 0..h.levels() {
-        let g = h.grid(l);
-        let (lo, hi) = g.interior();
-        g.for_range(lo, hi, |i, p| {
-            if h.covered(l, p) {
-                return;
-            }
-            for a in 0..2 {
-                let ex = exact(a, g.face(a, p));
-                e += g.cell_volume() * (f.level_velocity(l)[a][i] - ex).powi(2);
-                m += g.cell_volume() * ex * ex;
-            }
-        });
-    }
-    ((e / m).sqrt(), regrids)
+    (composite_error(&f, taylor_green(nu, t_end)), regrids)
 }
 
 #[test]
