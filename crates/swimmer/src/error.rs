@@ -17,7 +17,7 @@ pub enum SwimmerError {
     },
     /// A fish that has swum towards a side of its window needs refined boxes beyond it.
     #[error(
-        "window: at t = {time:.4} s the fish (centroid at x = {x:.3} L, y = {y:.3} L in the window, heading {heading:.3} rad) needs refined boxes the window cannot hold; widen it (window.half_height, window.ahead, window.behind): {reason}"
+        "window: at t = {time:.4} s the fish (centroid at x = {x:.3} L, y = {y:.3} L in the window, heading {heading:.3} rad) needs refined boxes the window cannot hold; widen it (window.half_height, window.ahead, window.behind, in 3D window.half_depth): {reason}"
     )]
     BoxesOutsideWindow {
         /// Simulated time, s.

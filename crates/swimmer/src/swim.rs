@@ -39,11 +39,8 @@ impl Fluid {
     }
 }
 
-/// The box that follows the fish, in body lengths from x = 0, and its resolution. The straight
-/// starting body lies along +x and swims towards −x with its centroid at x = c·L/(1 m), c the
-/// centroid's distance from the snout (so its snout about 0.4 L ahead of x = 0 for a 2 cm fish):
-/// [`Swimmer::new`] scales that distance, already in metres, by L once more. Kept as it is, since
-/// the shipped database was built so; the water ahead of the snout is `ahead` less about 0.4 L.
+/// The box that follows the fish, in body lengths from the snout, and its resolution. The straight
+/// starting body lies along +x from its snout at x = 0 and swims towards −x.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Window {
     /// Cells per body length (L/h).
@@ -509,13 +506,22 @@ where
         settings.kernel_width = setup.numerics.kernel_width;
         settings.pressure_tolerance = setup.numerics.pressure_tolerance;
         settings.on_unconverged = setup.numerics.on_unconverged;
+        // The snout at the frame's origin: the window's `ahead` lies upstream of it.
         let c0 = setup.shape.at(0.0).centroid_from_snout();
         let pose = Pose {
-            centre: [c0[0] * l, c0[1] * l],
+            centre: c0,
             heading: 0.0,
         };
         let sway = setup.sway();
-        let hierarchy = setup.boxes_around(grid, pose, c0[0], sway)?;
+        let hierarchy = setup
+            .boxes_around(grid, pose, c0[0], sway)
+            .map_err(|e| SwimmerError::BoxesOutsideWindow {
+                time: 0.0,
+                x: pose.centre[0] / l,
+                y: pose.centre[1] / l,
+                heading: pose.heading,
+                reason: e.to_string(),
+            })?;
         let fish = Fish::new(&setup.shape, pose, 0.0);
         let deformation = fish.deformation().clone();
         let wetted = setup
@@ -915,6 +921,10 @@ mod tests {
     /// A free 2 cm fish in a window of ±`half_height` L at 26 cells/L with one refined level and
     /// a margin of 0.05 L.
     fn refined_swimmer(half_height: f64) -> Swimmer<2> {
+        try_refined_swimmer(half_height).unwrap()
+    }
+
+    fn try_refined_swimmer(half_height: f64) -> Result<Swimmer<2>, SwimmerError> {
         let shape = FishShape::new(
             Profile::carangiform(),
             Undulation::continuous(10.0, 0.11).unwrap(),
@@ -945,7 +955,15 @@ mod tests {
             },
             motion: Motion::Free,
         })
-        .unwrap()
+    }
+
+    #[test]
+    fn a_window_too_narrow_for_the_starting_fishs_boxes_is_named() {
+        // Wide enough for the fish (half its sway and 0.25 L of water) but not for the refined
+        // box, its band and the base cells that must stay clear of the sides.
+        let e = try_refined_swimmer(0.4).err().unwrap();
+        assert!(matches!(e, SwimmerError::BoxesOutsideWindow { .. }), "{e}");
+        assert!(e.to_string().starts_with("window: at t = 0.0000 s"), "{e}");
     }
 
     #[test]

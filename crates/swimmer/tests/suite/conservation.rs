@@ -35,7 +35,7 @@ where
     }
     let c0 = shape.at(0.0).centroid_from_snout();
     let mut pose = Pose {
-        centre: [c0[0] * length - 0.5 * length, c0[1] * length],
+        centre: [c0[0] - 0.5 * length, c0[1]],
         heading: 0.0,
     };
     let low = [-length, -0.5 * length, -0.25 * length];

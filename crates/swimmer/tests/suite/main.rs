@@ -6,3 +6,4 @@ mod conservation;
 mod controller;
 mod fish;
 mod fish3d;
+mod window;

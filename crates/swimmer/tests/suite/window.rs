@@ -1,0 +1,80 @@
+//! Where the fish starts in its window: the straight body's snout at x = 0, so the window's
+//! `ahead` body lengths of water lie upstream of it and `behind` downstream of its tail, in 2D and
+//! 3D.
+
+use flow::{Body, Unconverged};
+use swimmer::{
+    Fish, FishShape, Fluid, Height, Motion, Numerics, Profile, SwimSetup, Swimmer, Undulation, Window,
+};
+
+const LENGTH: f64 = 0.02;
+
+fn swimmer<const D: usize>() -> Swimmer<D>
+where
+    Fish: Body<D>,
+{
+    let mut shape = FishShape::new(
+        Profile::carangiform(),
+        Undulation::continuous(10.0, 0.11).unwrap(),
+        LENGTH,
+        128,
+    )
+    .unwrap();
+    if D == 3 {
+        shape = shape.with_height(Height::carangiform()).unwrap();
+    }
+    Swimmer::<D>::new(SwimSetup {
+        shape,
+        fluid: Fluid::water(),
+        window: Window {
+            cells_per_length: 50,
+            ahead: 0.5,
+            behind: 1.0,
+            half_height: 0.5,
+            half_depth: 0.3,
+            refinement: None,
+        },
+        numerics: Numerics {
+            cfl: 0.125,
+            kernel_width: 1.0,
+            pressure_tolerance: 1e-4,
+            on_unconverged: Unconverged::Fail,
+        },
+        motion: Motion::Free,
+    })
+    .unwrap()
+}
+
+fn check<const D: usize>()
+where
+    Fish: Body<D>,
+{
+    let s = swimmer::<D>();
+    let body = &s.simulation().bodies()[0];
+    let grid = s.simulation().grid();
+    let on_axis = |x: f64| -> [f64; D] { std::array::from_fn(|d| if d == 0 { x } else { 0.0 }) };
+    let distance = |x: f64| body.distance(on_axis(x), 0.0);
+    // The snout on the axis at x = 0, to the outline's resolution; body at mid-length, water past
+    // the tail (whose tip is off the axis: the start is not straight).
+    let delta = 0.05 * LENGTH;
+    let tol = 2e-3 * LENGTH;
+    assert!((distance(-delta) - delta).abs() < tol, "{}", distance(-delta));
+    assert!(distance(0.5 * delta) < 0.0, "{}", distance(0.5 * delta));
+    assert!(distance(0.5 * LENGTH) < 0.0);
+    assert!(distance(LENGTH + delta) > 0.0);
+    // The window's upstream and downstream sides `ahead` and `behind` body lengths away.
+    let upstream = grid.origin[0];
+    let downstream = upstream + grid.n[0] as f64 * grid.h;
+    assert!((upstream + 0.5 * LENGTH).abs() < 1e-12, "{upstream}");
+    assert!((downstream - 2.0 * LENGTH).abs() < 1e-12, "{downstream}");
+}
+
+#[test]
+fn the_2d_fish_starts_with_its_snout_ahead_and_its_tail_behind_water_of_the_windows_lengths() {
+    check::<2>();
+}
+
+#[test]
+fn the_3d_fish_starts_with_its_snout_ahead_and_its_tail_behind_water_of_the_windows_lengths() {
+    check::<3>();
+}
