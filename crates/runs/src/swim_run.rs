@@ -249,6 +249,9 @@ where
     let mut summary = crate::swim_outputs::summary(&series, case, run.case_path);
     if let Some(refinement) = summary.get_mut("refinement").filter(|r| r.is_object()) {
         refinement["regrids"] = swimmer.regrids().into();
+        let h = swimmer.simulation().hierarchy();
+        let cells: Vec<usize> = (0..h.levels()).map(|l| h.grid(l).cells()).collect();
+        refinement["cells_per_level_at_end"] = cells.into();
     }
     if let Some(c) = &control {
         let mass = swimmer.mass();

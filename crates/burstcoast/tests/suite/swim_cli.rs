@@ -262,6 +262,10 @@ fn a_refined_swimming_run_whose_boxes_follow_the_fish_resumes_bit_for_bit_and_ig
     assert_eq!(summary["refinement"]["finest_cells_per_length"], 52);
     let regrids = summary["refinement"]["regrids"].as_u64().unwrap();
     assert!(regrids >= 3, "the boxes moved {regrids} times");
+    // The refined level holds the fish's region only: fewer cells than a window of its cells.
+    let cells = &summary["refinement"]["cells_per_level_at_end"];
+    let (base, fine) = (cells[0].as_u64().unwrap(), cells[1].as_u64().unwrap());
+    assert!(fine > 0 && fine < 4 * base / 2, "{cells}");
     let coarse = write_case(
         &dir,
         &text.replace("[refinement]\nlevels = 1\nmargin = 0.02\n", ""),
