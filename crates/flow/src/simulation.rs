@@ -19,7 +19,7 @@ use crate::grid::Grid;
 use crate::kernels::{at, par_fill, par_max};
 use crate::momentum::{Output, rate_at, rhs, update_range};
 use crate::multigrid::{Poisson, SolveStats};
-use crate::refine::levels::{self, LevelVelocity};
+use crate::refine::levels::{self, LevelVelocity, Transfers};
 use crate::refine::{CompositePoisson, Hierarchy, regrid};
 use crate::rigid::{Freedom, MomentumSystem, RigidVelocity, blend_of_rigid};
 
@@ -191,6 +191,8 @@ enum Pressure<const D: usize> {
 /// ([`Hierarchy`]) whose finest level holds the bodies.
 pub struct Simulation<const D: usize> {
     hierarchy: Hierarchy<D>,
+    /// The levels' parent stencils for their ghost and box faces.
+    transfers: Transfers<D>,
     /// The finest level's grid, where the bodies, their blend and their forces live.
     grid: Grid<D>,
     bc: Boundaries<D>,
@@ -279,6 +281,7 @@ impl<const D: usize> Simulation<D> {
             p: scalars.clone(),
             source: scalars,
             dt: settings.dt_max,
+            transfers: Transfers::new(&hierarchy),
             hierarchy,
             grid,
             bc,
@@ -402,7 +405,7 @@ impl<const D: usize> Simulation<D> {
     fn synchronise(&mut self) {
         levels::restrict_velocity(&self.hierarchy, &mut self.u);
         self.fill_base();
-        levels::fill_ghost_velocity(&self.hierarchy, &mut self.u);
+        levels::fill_ghost_velocity(&self.transfers, &mut self.u);
     }
 
     /// Advances one time step.
@@ -416,10 +419,16 @@ impl<const D: usize> Simulation<D> {
         // every advanced face of u and the boundary conditions and level transfers the rest.
         std::mem::swap(&mut self.u, &mut self.u0);
         let start = self.bc.outflow_start(self.hierarchy.grid(0), &self.u0[0]);
-        let boxes = levels::all_box_values(&self.hierarchy, &self.u0);
+        let boxes = levels::all_box_values(&self.hierarchy, &self.transfers, &self.u0);
         // Predictor: u = u⁰ + Δt R(u⁰), written as the rate is formed.
         self.advance_levels(dt, false);
-        levels::advance_box_faces(&self.hierarchy, &boxes, Some(&self.u0), &mut self.u);
+        levels::advance_box_faces(
+            &self.hierarchy,
+            &self.transfers,
+            &boxes,
+            Some(&self.u0),
+            &mut self.u,
+        );
         self.blend_predictor(dt, &start);
         let s1 = self.project(dt);
         self.check_solve(1, s1, dt)?;
@@ -429,7 +438,7 @@ impl<const D: usize> Simulation<D> {
         let blend = self.corrector_blend(dt);
         self.advance_levels(dt, true);
         std::mem::swap(&mut self.u, &mut self.u0);
-        levels::advance_box_faces(&self.hierarchy, &boxes, None, &mut self.u);
+        levels::advance_box_faces(&self.hierarchy, &self.transfers, &boxes, None, &mut self.u);
         if let Some(im) = &self.immersed {
             let top = self.u.len() - 1;
             for (a, increments) in blend.iter().enumerate() {
@@ -903,6 +912,7 @@ impl<const D: usize> Simulation<D> {
         let periodic = std::array::from_fn(|d| self.bc.is_periodic(d));
         self.pressure = Pressure::Composite(CompositePoisson::new(hierarchy.clone(), periodic));
         self.grid = hierarchy.grid(top).clone();
+        self.transfers = Transfers::new(&hierarchy);
         self.hierarchy = hierarchy;
         self.synchronise();
         self.measure(self.time)

@@ -13,7 +13,7 @@
 //! every stage would add the parent's discretisation error once per step (first order overall);
 //! adding the parent's change adds it once per unit of time (docs/METHOD.md, "Refinement").
 
-use crate::refine::faces::{fill_ghost_faces, for_box_faces, interpolate, restrict_faces};
+use crate::refine::faces::{GhostFaces, Stencils, for_box_faces, restrict_faces};
 use crate::refine::hierarchy::Hierarchy;
 use crate::refine::reflux;
 
@@ -43,18 +43,49 @@ pub(crate) fn reflux<const D: usize>(
     }
 }
 
+/// The parent stencils of every refined level's ghost faces and of the normal faces on its box
+/// (index `l − 1` for level `l`), computed once for a placement of the boxes.
+pub(crate) struct Transfers<const D: usize> {
+    ghosts: Vec<[GhostFaces; D]>,
+    boxes: Vec<[Stencils; D]>,
+}
+
+impl<const D: usize> Transfers<D> {
+    /// The stencils of the levels of `h`.
+    pub(crate) fn new(h: &Hierarchy<D>) -> Self {
+        let ghosts = (1..h.levels())
+            .map(|l| std::array::from_fn(|a| GhostFaces::new(h.grid(l), a, h.grid(l - 1))))
+            .collect();
+        let boxes = (1..h.levels())
+            .map(|l| {
+                let g = h.grid(l);
+                std::array::from_fn(|a| {
+                    let mut at = Vec::new();
+                    for_box_faces(g, a, |i| at.push(g.face(a, g.unflat(i))));
+                    Stencils::new(h.grid(l - 1), a, at)
+                })
+            })
+            .collect();
+        Self { ghosts, boxes }
+    }
+}
+
 /// The parent field of level `l` interpolated to every normal face on its box, components in
 /// turn, faces in the order of [`for_box_faces`].
 pub(crate) fn box_values<const D: usize>(
     h: &Hierarchy<D>,
+    t: &Transfers<D>,
     l: usize,
     parent: &[Vec<f64>; D],
 ) -> Vec<f64> {
-    let (g, gc) = (h.grid(l), h.grid(l - 1));
+    let g = h.grid(l);
     let mut out = Vec::new();
     for a in 0..D {
-        for_box_faces(g, a, |i| {
-            out.push(interpolate(gc, &parent[a], a, g.face(a, g.unflat(i))))
+        let stencils = &t.boxes[l - 1][a];
+        let mut k = 0;
+        for_box_faces(g, a, |_| {
+            out.push(stencils.value(k, &parent[a]));
+            k += 1;
         });
     }
     out
@@ -63,10 +94,11 @@ pub(crate) fn box_values<const D: usize>(
 /// [`box_values`] of every refined level (index `l − 1` for level `l`) for the fields `u`.
 pub(crate) fn all_box_values<const D: usize>(
     h: &Hierarchy<D>,
+    t: &Transfers<D>,
     u: &[[Vec<f64>; D]],
 ) -> Vec<Vec<f64>> {
     (1..h.levels())
-        .map(|l| box_values(h, l, &u[l - 1]))
+        .map(|l| box_values(h, t, l, &u[l - 1]))
         .collect()
 }
 
@@ -75,12 +107,13 @@ pub(crate) fn all_box_values<const D: usize>(
 /// interpolated (`start`: [`all_box_values`] at the step's start).
 pub(crate) fn advance_box_faces<const D: usize>(
     h: &Hierarchy<D>,
+    t: &Transfers<D>,
     start: &[Vec<f64>],
     first: Option<&[[Vec<f64>; D]]>,
     u: &mut [[Vec<f64>; D]],
 ) {
     for l in 1..h.levels() {
-        let now = box_values(h, l, &u[l - 1]);
+        let now = box_values(h, t, l, &u[l - 1]);
         let mut k = 0;
         let g = h.grid(l);
         for a in 0..D {
@@ -112,17 +145,11 @@ pub(crate) fn restrict_velocity<const D: usize>(h: &Hierarchy<D>, u: &mut [[Vec<
 
 /// Fills every refined level's ghost faces from its parent, coarsest first (the base level's
 /// sides must be filled already).
-pub(crate) fn fill_ghost_velocity<const D: usize>(h: &Hierarchy<D>, u: &mut [[Vec<f64>; D]]) {
-    for l in 1..h.levels() {
+pub(crate) fn fill_ghost_velocity<const D: usize>(t: &Transfers<D>, u: &mut [[Vec<f64>; D]]) {
+    for (l, ghosts) in t.ghosts.iter().enumerate().map(|(k, g)| (k + 1, g)) {
         let (parents, rest) = u.split_at_mut(l);
-        for a in 0..D {
-            fill_ghost_faces(
-                h.grid(l),
-                &mut rest[0][a],
-                a,
-                h.grid(l - 1),
-                &parents[l - 1][a],
-            );
+        for (a, faces) in ghosts.iter().enumerate() {
+            faces.fill(&mut rest[0][a], &parents[l - 1][a]);
         }
     }
 }
