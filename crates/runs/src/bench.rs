@@ -50,14 +50,28 @@ impl Sim {
 }
 
 /// Every benchmark case.
-pub const CASES: [BenchCase; 9] = [
+pub const CASES: [BenchCase; 10] = [
     BenchCase {
         name: "taylor-green-3d-128",
         build: || Ok(Sim::Three(Box::new(simulation_3d(128, 1.0 / 1600.0, 0.5)?))),
     },
     BenchCase {
         name: "fish-3d-L64",
-        build: fish_3d,
+        build: || fish_3d(64, None, 0.5),
+    },
+    BenchCase {
+        name: "fish-3d-refined-L16x4",
+        build: || {
+            fish_3d(
+                16,
+                Some(WindowRefinement {
+                    levels: 2,
+                    band: 8,
+                    margin: 0.1,
+                }),
+                0.8,
+            )
+        },
     },
     BenchCase {
         name: "sphere-16x6x6-D16",
@@ -143,9 +157,11 @@ fn sphere() -> Result<Sim> {
 }
 
 /// The 3D fish of `examples/bout-3d.toml` (f = 10 Hz, α = 0.11, L = 2 cm in water) swimming freely
-/// from rest at 64 cells per length in a 5 L × 2 L × 1 L window (320 × 128 × 64 cells, about the
-/// sphere case's size): every step rebuilds and re-measures the bending body.
-fn fish_3d() -> Result<Sim> {
+/// from rest at `cells` per length in a 5 L × 2 L window `2 half_depth` L deep (at 64 cells/L and
+/// ±0.5 L, 320 × 128 × 64 cells, about the sphere case's size), with `refinement` around it (the
+/// refined case's boxes need more depth for their bands): every step rebuilds and re-measures the
+/// bending body.
+fn fish_3d(cells: usize, refinement: Option<WindowRefinement>, half_depth: f64) -> Result<Sim> {
     let shape = FishShape::new(
         Profile::carangiform(),
         Undulation::continuous(10.0, 0.11)?,
@@ -156,12 +172,12 @@ fn fish_3d() -> Result<Sim> {
     let setup = free_in_water(
         shape,
         Window {
-            cells_per_length: 64,
+            cells_per_length: cells,
             ahead: 1.0,
             behind: 3.0,
             half_height: 1.0,
-            half_depth: 0.5,
-            refinement: None,
+            half_depth,
+            refinement,
         },
     );
     Ok(Sim::Fish3(Box::new(Swimmer::<3>::new(setup)?)))
