@@ -513,15 +513,15 @@ where
             heading: 0.0,
         };
         let sway = setup.sway();
-        let hierarchy = setup
-            .boxes_around(grid, pose, c0[0], sway)
-            .map_err(|e| SwimmerError::BoxesOutsideWindow {
+        let hierarchy = setup.boxes_around(grid, pose, c0[0], sway).map_err(|e| {
+            SwimmerError::BoxesOutsideWindow {
                 time: 0.0,
                 x: pose.centre[0] / l,
                 y: pose.centre[1] / l,
                 heading: pose.heading,
                 reason: e.to_string(),
-            })?;
+            }
+        })?;
         let fish = Fish::new(&setup.shape, pose, 0.0);
         let deformation = fish.deformation().clone();
         let wetted = setup

@@ -4,7 +4,8 @@
 
 use flow::{Body, Unconverged};
 use swimmer::{
-    Fish, FishShape, Fluid, Height, Motion, Numerics, Profile, SwimSetup, Swimmer, Undulation, Window,
+    Fish, FishShape, Fluid, Height, Motion, Numerics, Profile, SwimSetup, Swimmer, Undulation,
+    Window,
 };
 
 const LENGTH: f64 = 0.02;
@@ -58,7 +59,11 @@ where
     // the tail (whose tip is off the axis: the start is not straight).
     let delta = 0.05 * LENGTH;
     let tol = 2e-3 * LENGTH;
-    assert!((distance(-delta) - delta).abs() < tol, "{}", distance(-delta));
+    assert!(
+        (distance(-delta) - delta).abs() < tol,
+        "{}",
+        distance(-delta)
+    );
     assert!(distance(0.5 * delta) < 0.0, "{}", distance(0.5 * delta));
     assert!(distance(0.5 * LENGTH) < 0.0);
     assert!(distance(LENGTH + delta) > 0.0);
