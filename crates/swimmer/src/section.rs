@@ -99,7 +99,29 @@ impl StraightBody {
     /// Signed distance (m, negative inside) of the point at arc length `s`, lateral offset `n` and
     /// height `z` (m) from the surface: see [`StraightBody::nearest`].
     pub fn distance(&self, s: f64, n: f64, z: f64, r: f64) -> f64 {
-        self.nearest(s, n, z, r).distance
+        self.far_distance(s, n, z, r)
+            .unwrap_or_else(|| self.nearest(s, n, z, r).distance)
+    }
+
+    /// A signed distance of magnitude at least `r` (m) where a bound alone shows the point at arc
+    /// length `s` (inside the body's length), offset `n` and height `z` to be that far from the
+    /// surface, else `None`: with ρ² = (n/w)² + (z/h)² at the own section, the ellipse ρE widened by
+    /// (|ρ − 1|) min(w, h) stays inside E (ρ < 1) or holds E (ρ > 1) (compare support functions), so
+    /// the in-plane distance is at least that; the sections within `r` along the body differ from the
+    /// own by at most [`StraightBody::change`], and those farther are `r` away along it. Most points
+    /// the immersed boundary asks about (deep inside, or off the band) need no foot point then.
+    fn far_distance(&self, s: f64, n: f64, z: f64, r: f64) -> Option<f64> {
+        if !r.is_finite() || s <= 0.0 || s >= self.length {
+            return None;
+        }
+        let (w, h) = (self.half_width(s), self.half_height(s));
+        if w <= 0.0 || h <= 0.0 {
+            return None;
+        }
+        let rho = ((n / w).powi(2) + (z / h).powi(2)).sqrt();
+        let bound = (rho - 1.0).abs() * w.min(h);
+        let (lo, hi) = ((s - r).max(0.0), (s + r).min(self.length));
+        (bound - self.change(s, lo, hi) >= r).then_some(if rho < 1.0 { -bound } else { bound })
     }
 
     /// The nearest surface point of (s, n, z) (m) and its signed distance. Exact (to the search's
