@@ -475,14 +475,21 @@ where
         let w = &setup.window;
         let h = l / w.cells_per_length as f64;
         let cells = |lengths: f64| (lengths * w.cells_per_length as f64).round() as usize;
-        let extent = [
-            w.ahead + 1.0 + w.behind,
-            2.0 * w.half_height,
-            2.0 * w.half_depth,
+        // Across the fish and up, a whole number of cells on each side of its plane: a face lies
+        // on y = 0 and z = 0, so the straight body is discretised symmetrically whatever the
+        // half-height and half-depth.
+        let n = [
+            cells(w.ahead + 1.0 + w.behind),
+            2 * cells(w.half_height),
+            2 * cells(w.half_depth),
         ];
-        let low = [-w.ahead * l, -w.half_height * l, -w.half_depth * l];
+        let low = [
+            -w.ahead * l,
+            -((n[1] / 2) as f64) * h,
+            -((n[2] / 2) as f64) * h,
+        ];
         let grid = Grid::new(
-            std::array::from_fn(|d| cells(extent[d])),
+            std::array::from_fn(|d| n[d]),
             h,
             std::array::from_fn(|d| low[d]),
         )?;

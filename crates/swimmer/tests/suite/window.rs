@@ -74,6 +74,26 @@ where
     assert!((downstream - 2.0 * LENGTH).abs() < 1e-12, "{downstream}");
 }
 
+/// A window whose half-height and half-depth are not whole numbers of cells keeps the fish's
+/// planes y = 0 and z = 0 on cell faces, a whole number of cells on each side.
+#[test]
+fn a_window_of_fractional_half_extents_stays_symmetric_about_the_fish() {
+    let mut setup = *swimmer::<3>().setup();
+    setup.window.half_height = 0.55;
+    setup.window.half_depth = 0.35;
+    let s = Swimmer::<3>::new(setup).unwrap();
+    let g = s.simulation().grid();
+    for d in 1..3 {
+        let top = g.origin[d] + g.n[d] as f64 * g.h;
+        assert!(
+            (g.origin[d] + top).abs() < 1e-12 * LENGTH,
+            "direction {d}: {:?}",
+            g.origin
+        );
+        assert_eq!(g.n[d] % 2, 0);
+    }
+}
+
 #[test]
 fn the_2d_fish_starts_with_its_snout_ahead_and_its_tail_behind_water_of_the_windows_lengths() {
     check::<2>();
