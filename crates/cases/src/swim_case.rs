@@ -241,16 +241,16 @@ pub struct NumericsSpec {
     pub pressure_unconverged: UnconvergedSpec,
 }
 
-/// Swimming runs default to a small Courant number: the fish's speed converges slowly in Δt
-/// (docs/VALIDATION.md: 4 % below the Δt → 0 value at 0.125, 19 % at 0.25, 44 % at 0.5).
+/// Swimming runs default to [`Numerics::default`]'s small Courant number, one-cell kernel and
+/// tolerance.
 fn default_cfl() -> f64 {
-    0.125
+    Numerics::default().cfl
 }
 fn default_kernel() -> f64 {
-    1.0
+    Numerics::default().kernel_width
 }
 fn default_tolerance() -> f64 {
-    1e-4
+    Numerics::default().pressure_tolerance
 }
 fn default_unconverged() -> UnconvergedSpec {
     UnconvergedSpec::Error

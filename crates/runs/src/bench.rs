@@ -214,12 +214,7 @@ fn free_in_water(shape: FishShape, window: Window) -> SwimSetup {
         shape,
         fluid: Fluid::water(),
         window,
-        numerics: Numerics {
-            cfl: 0.125,
-            kernel_width: 1.0,
-            pressure_tolerance: 1e-4,
-            on_unconverged: flow::Unconverged::Fail,
-        },
+        numerics: Numerics::default(),
         motion: Motion::Free,
     }
 }

@@ -95,6 +95,21 @@ pub struct Numerics {
     pub on_unconverged: flow::Unconverged,
 }
 
+/// The swimming cases' numerics: a small Courant number, since the fish's speed converges slowly in
+/// Δt (docs/VALIDATION.md: 4 % below the Δt → 0 value at 0.125, 19 % at 0.25, 44 % at 0.5), a BDIM
+/// half-width of one cell (the thin body keeps a solid core), tolerance 1e-4, and a step that fails
+/// on an unconverged pressure solve.
+impl Default for Numerics {
+    fn default() -> Self {
+        Self {
+            cfl: 0.125,
+            kernel_width: 1.0,
+            pressure_tolerance: 1e-4,
+            on_unconverged: flow::Unconverged::Fail,
+        }
+    }
+}
+
 /// How the body moves.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Motion {
@@ -954,12 +969,7 @@ mod tests {
                     margin: 0.05,
                 }),
             },
-            numerics: Numerics {
-                cfl: 0.125,
-                kernel_width: 1.0,
-                pressure_tolerance: 1e-4,
-                on_unconverged: flow::Unconverged::Fail,
-            },
+            numerics: Numerics::default(),
             motion: Motion::Free,
         })
     }

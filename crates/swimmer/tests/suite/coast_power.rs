@@ -28,12 +28,7 @@ fn coast_power_ratio(cells: usize) -> f64 {
             half_depth: 0.0,
             refinement: None,
         },
-        numerics: Numerics {
-            cfl: 0.125,
-            kernel_width: 1.0,
-            pressure_tolerance: 1e-4,
-            on_unconverged: flow::Unconverged::Fail,
-        },
+        numerics: Numerics::default(),
         motion: Motion::Released {
             speed: 0.08,
             release: 0.1,

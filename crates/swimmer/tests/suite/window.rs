@@ -2,7 +2,7 @@
 //! `ahead` body lengths of water lie upstream of it and `behind` downstream of its tail, in 2D and
 //! 3D.
 
-use flow::{Body, Unconverged};
+use flow::Body;
 use swimmer::{
     Fish, FishShape, Fluid, Height, Motion, Numerics, Profile, SwimSetup, Swimmer, Undulation,
     Window,
@@ -35,12 +35,7 @@ where
             half_depth: 0.3,
             refinement: None,
         },
-        numerics: Numerics {
-            cfl: 0.125,
-            kernel_width: 1.0,
-            pressure_tolerance: 1e-4,
-            on_unconverged: Unconverged::Fail,
-        },
+        numerics: Numerics::default(),
         motion: Motion::Free,
     })
     .unwrap()
