@@ -245,13 +245,7 @@ impl<const D: usize> Poisson<D> {
     /// active cells (the part compatible with the singular Neumann/periodic operator); `b` itself
     /// loses the mean only if V-cycles are needed, and is 0 on inactive cells afterwards.
     pub fn solve(&mut self, x: &mut Vec<f64>, b: &mut Vec<f64>, tol: f64) -> SolveStats {
-        self.solve_with(x, b, |_, v| v, tol, self.max_cycles)
-    }
-
-    /// One V-cycle of [`Poisson::solve`] on `A x = b` from the guess in `x` (the coarse correction
-    /// of a composite-grid cycle, whose own residual decides when to stop).
-    pub fn one_cycle(&mut self, x: &mut Vec<f64>, b: &mut Vec<f64>) -> SolveStats {
-        self.solve_with(x, b, |_, v| v, 0.0, 1)
+        self.solve_with(x, b, |_, v| v, tol)
     }
 
     /// [`Poisson::solve`] for the right-hand side `source(i)` of every interior cell, written into
@@ -263,19 +257,17 @@ impl<const D: usize> Poisson<D> {
         source: impl Fn(usize) -> f64 + Sync,
         tol: f64,
     ) -> SolveStats {
-        self.solve_with(x, b, |i, _| source(i), tol, self.max_cycles)
+        self.solve_with(x, b, |i, _| source(i), tol)
     }
 
-    /// The solve for the right-hand side `source(i, b_i)` (from the value in `b`), at most `cap`
-    /// V-cycles. One pass writes it, sums it and measures the first residual; `b` loses its mean
-    /// only if V-cycles follow.
+    /// The solve for the right-hand side `source(i, b_i)` (from the value in `b`). One pass writes
+    /// it, sums it and measures the first residual; `b` loses its mean only if V-cycles follow.
     fn solve_with(
         &mut self,
         x: &mut Vec<f64>,
         b: &mut Vec<f64>,
         source: impl Fn(usize, f64) -> f64 + Sync,
         tol: f64,
-        cap: usize,
     ) -> SolveStats {
         let l0 = &mut self.levels[0];
         // The finest level works on the caller's arrays (swapped in, not copied).
@@ -291,12 +283,12 @@ impl<const D: usize> Poisson<D> {
             let mean = first.sum / first.count;
             // max |t − mean| over the residuals t = b − A x of the uncentred right-hand side.
             stats.residual = (first.max - mean).max(mean - first.min);
-            if stats.residual > tol && cap > 0 {
+            if stats.residual > tol && self.max_cycles > 0 {
                 // The first sweep of the first V-cycle subtracts it as it reaches each plane.
                 l0.pending_mean = [Some(mean); 2];
             }
         }
-        while stats.residual > tol && stats.cycles < cap {
+        while stats.residual > tol && stats.cycles < self.max_cycles {
             stats.residual = self.vcycle(0, true);
             stats.cycles += 1;
         }

@@ -13,7 +13,7 @@
 //! **Cycle.** From the finest level down, a correction is smoothed (red–black Gauss–Seidel) with a
 //! zero parent correction behind its ghosts, its residual summed onto the covered parent cells and
 //! its fluxes through the box's faces taken off the residual of the parent cells outside; the base
-//! level's correction is one V-cycle of the uniform multigrid ([`Poisson`]); back up, every level adds
+//! level's correction comes from the uniform multigrid ([`Poisson`]); back up, every level adds
 //! the linear interpolation of its parent's correction and is smoothed again with the parent
 //! correction behind its ghosts. The composite residual is measured after each cycle.
 
@@ -292,7 +292,7 @@ impl<const D: usize> CompositePoisson<D> {
             largest = largest.max(self.b0[i].abs());
         });
         if largest > 0.0 {
-            self.base.one_cycle(&mut e[0], &mut self.b0);
+            self.base.solve(&mut e[0], &mut self.b0, 1e-3 * largest);
         }
         self.sides.fill_scalar(&g0, &mut e[0]);
         for l in 1..=top {
