@@ -288,19 +288,30 @@ impl SwimSetup {
 
     /// The levels on `base`: the refined boxes around the fish at `pose` (its centroid `centroid` m
     /// behind the snout, its [`SwimSetup::sway`] `sway`) with the window's margin, or `base` alone
-    /// without refinement.
+    /// without refinement; boxes the window cannot hold are [`SwimmerError::BoxesOutsideWindow`]
+    /// at time `time` (s).
     fn boxes_around<const D: usize>(
         &self,
         base: Grid<D>,
         pose: Pose,
         centroid: f64,
         sway: f64,
+        time: f64,
     ) -> Result<Hierarchy<D>, SwimmerError> {
         Ok(match self.window.refinement {
             None => Hierarchy::new(base, &[])?,
             Some(r) => {
                 let (lo, hi) = self.refined_region::<D>(pose, centroid, sway, r.margin);
-                Hierarchy::around(base, r.levels, lo, hi, r.band)?
+                let l = self.shape.length;
+                Hierarchy::around(base, r.levels, lo, hi, r.band).map_err(|e| {
+                    SwimmerError::BoxesOutsideWindow {
+                        time,
+                        x: pose.centre[0] / l,
+                        y: pose.centre[1] / l,
+                        heading: pose.heading,
+                        reason: e.to_string(),
+                    }
+                })?
             }
         })
     }
@@ -535,15 +546,7 @@ where
             heading: 0.0,
         };
         let sway = setup.sway();
-        let hierarchy = setup.boxes_around(grid, pose, c0[0], sway).map_err(|e| {
-            SwimmerError::BoxesOutsideWindow {
-                time: 0.0,
-                x: pose.centre[0] / l,
-                y: pose.centre[1] / l,
-                heading: pose.heading,
-                reason: e.to_string(),
-            }
-        })?;
+        let hierarchy = setup.boxes_around(grid, pose, c0[0], sway, 0.0)?;
         let fish = Fish::new(&setup.shape, pose, 0.0);
         let deformation = fish.deformation().clone();
         let wetted = setup
@@ -656,17 +659,9 @@ where
         self.anchor = self.pose;
         self.regrids += 1;
         let base = self.sim.hierarchy().grid(0).clone();
-        let l = self.setup.shape.length;
-        let boxes = self
-            .setup
-            .boxes_around(base, self.pose, self.centroid, self.sway)
-            .map_err(|e| SwimmerError::BoxesOutsideWindow {
-                time: self.sim.time(),
-                x: self.pose.centre[0] / l,
-                y: self.pose.centre[1] / l,
-                heading: self.pose.heading,
-                reason: e.to_string(),
-            })?;
+        let boxes =
+            self.setup
+                .boxes_around(base, self.pose, self.centroid, self.sway, self.sim.time())?;
         Ok(self.sim.regrid(boxes)?)
     }
 
@@ -828,9 +823,9 @@ where
         let fish = Fish::new(&self.setup.shape, self.pose, fields.time);
         self.sim.replace_body(0, Box::new(fish))?;
         let base = self.sim.hierarchy().grid(0).clone();
-        let boxes = self
-            .setup
-            .boxes_around(base, self.anchor, self.centroid, self.sway)?;
+        let boxes =
+            self.setup
+                .boxes_around(base, self.anchor, self.centroid, self.sway, fields.time)?;
         self.sim.regrid(boxes)?;
         self.sim.restore(
             fields.velocity,
