@@ -4,7 +4,7 @@
 //! the fish is free in the horizontal plane only, so the horizontal momentum is the conserved one.
 
 use flow::{Body, Boundaries, FlowSettings, Freedom, Grid, Simulation};
-use swimmer::{Fish, FishShape, Height, Pose, Profile, Undulation};
+use swimmer::{Fish, Pose};
 
 #[test]
 fn a_free_fish_in_a_periodic_box_creates_no_net_momentum() {
@@ -23,16 +23,7 @@ where
     let length = 0.02;
     let cells = 64.0;
     let h = length / cells;
-    let mut shape = FishShape::new(
-        Profile::carangiform(),
-        Undulation::continuous(10.0, 0.11).unwrap(),
-        length,
-        64,
-    )
-    .unwrap();
-    if D == 3 {
-        shape = shape.with_height(Height::carangiform()).unwrap();
-    }
+    let shape = super::bout_fish::<D>(64);
     let c0 = shape.at(0.0).centroid_from_snout();
     let mut pose = Pose {
         centre: [c0[0] - 0.5 * length, c0[1]],

@@ -3,10 +3,7 @@
 //! 3D.
 
 use flow::Body;
-use swimmer::{
-    Fish, FishShape, Fluid, Height, Motion, Numerics, Profile, SwimSetup, Swimmer, Undulation,
-    Window,
-};
+use swimmer::{Fish, Fluid, Motion, Numerics, SwimSetup, Swimmer, Window};
 
 const LENGTH: f64 = 0.02;
 
@@ -14,16 +11,7 @@ fn swimmer<const D: usize>() -> Swimmer<D>
 where
     Fish: Body<D>,
 {
-    let mut shape = FishShape::new(
-        Profile::carangiform(),
-        Undulation::continuous(10.0, 0.11).unwrap(),
-        LENGTH,
-        128,
-    )
-    .unwrap();
-    if D == 3 {
-        shape = shape.with_height(Height::carangiform()).unwrap();
-    }
+    let shape = super::bout_fish::<D>(128);
     Swimmer::<D>::new(SwimSetup {
         shape,
         fluid: Fluid::water(),
