@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use crate::checkpoint::{Checkpoint, hash_bytes};
 use crate::error::{Result, RunError};
 use crate::monitor::Monitor;
-use crate::swim_outputs::write_plots;
+use crate::swim_outputs::{per_dimension, write_plots};
 use crate::{Outcome, RunOptions, StopReason};
 use cases::swim_case::{MotionSpec, SwimCase};
 use render::vorticity::{Frame, GifRecorder, write_png};
@@ -328,13 +328,19 @@ fn sweep(
         rows.push([
             speed,
             re,
-            get("late_drag_N_m")?,
+            get(&per_dimension("late_drag_N_m", case.dimension))?,
             get("late_drag_coefficient")?,
         ]);
     }
-    let mut text = String::from(
-        "# steady-glide drag of the straight body per tow: mean over the last fifth of each tow; 2D, per unit depth\n\
-         speed_m_s,reynolds,drag_N_m,drag_coefficient\n",
+    let per_depth = if case.dimension == 3 {
+        "3D"
+    } else {
+        "2D, per unit depth"
+    };
+    let mut text = format!(
+        "# steady-glide drag of the straight body per tow: mean over the last fifth of each tow; {per_depth}\n\
+         speed_m_s,reynolds,{},drag_coefficient\n",
+        per_dimension("drag_N_m", case.dimension)
     );
     for r in &rows {
         text += &format!("{:?},{:?},{:?},{:?}\n", r[0], r[1], r[2], r[3]);

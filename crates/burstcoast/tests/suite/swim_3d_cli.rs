@@ -1,6 +1,7 @@
 //! `burstcoast run` on 3D swimming cases (`dimension = 3`): the start of a bout (the fish moves
 //! forward, held level by forces that stay small against its thrust), its outputs in 3D units, a
-//! killed run resumed to the same series, and 3D-only input refused by name.
+//! killed run resumed to the same series, a tow sweep's glide curve in newtons, and 3D-only input
+//! refused by name.
 
 use crate::common;
 
@@ -175,4 +176,28 @@ fn bad_3d_input_names_the_field_and_writes_nothing() {
         ),
     ];
     assert_refused(&dir, BOUT_3D, &edits);
+}
+
+#[test]
+fn a_3d_tow_sweep_writes_its_glide_curve_in_newtons() {
+    let dir = scratch("swim-3d-tow-sweep");
+    let sweep = BOUT_3D
+        .replace(
+            "alpha = 0.11",
+            "alpha = 0.0\n[motion]\nkind = \"tow-sweep\"\nspeeds = [0.02, 0.04]\ntravel = 0.1",
+        )
+        .replace("half_height = 0.4", "half_height = 0.3");
+    let case = write_case(&dir, &sweep);
+    let out = dir.join("out");
+    run_ok(&case, &out, &[]);
+    let text = std::fs::read_to_string(out.join("glide.csv")).unwrap();
+    assert!(text.contains("; 3D\n"), "{text}");
+    let drag = column(&text, "drag_N");
+    let cd = column(&text, "drag_coefficient");
+    assert_eq!(drag.len(), 2);
+    assert!(
+        drag[0] > 0.0 && drag[1] > drag[0] && cd[1] < cd[0],
+        "drag must rise and C_D fall with speed: {drag:?} {cd:?}"
+    );
+    assert!(out.join("glide_fit.json").is_file());
 }
