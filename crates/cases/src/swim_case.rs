@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::Path;
 use swimmer::{
-    Envelope, FishShape, Fluid, GaitController, GaitRule, Height, Motion, Numerics, Profile,
-    SpeedEstimate, SwimSetup, Undulation, Window, WindowRefinement,
+    CaudalFin, Envelope, FishShape, Fluid, GaitController, GaitRule, Height, Motion, Numerics,
+    Profile, SpeedEstimate, SwimSetup, Undulation, Window, WindowRefinement,
 };
 
 use crate::error::{CaseError, Result};
@@ -134,7 +134,8 @@ pub(crate) fn default_dimension() -> usize {
     2
 }
 
-/// `[fish.height]`: h(s) = max_half_height · sqrt(1 − ((s − centre)/half_span)²), body lengths.
+/// `[fish.height]`: h(s) = max_half_height · sqrt(1 − ((s − centre)/half_span)²), body lengths, and
+/// optionally a caudal fin that makes the tail taller (both `fin_start` and `fin_half_height`).
 #[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct HeightSpec {
@@ -147,6 +148,40 @@ pub struct HeightSpec {
     /// Half the length of the height ellipse, body lengths (default 0.51).
     #[serde(default = "default_height_centre")]
     pub half_span: f64,
+    /// Where a caudal fin begins, body lengths from the snout (no fin by default).
+    #[serde(default)]
+    pub fin_start: Option<f64>,
+    /// The caudal fin's vertical semi-axis at the tail, body lengths (no fin by default).
+    #[serde(default)]
+    pub fin_half_height: Option<f64>,
+}
+
+impl HeightSpec {
+    /// The height profile this table describes; a fin needs both of its fields.
+    fn height(&self) -> Result<Height> {
+        let fin = match (self.fin_start, self.fin_half_height) {
+            (Some(start), Some(half_height)) => Some(CaudalFin { start, half_height }),
+            (None, None) => None,
+            (Some(_), None) => {
+                return Err(CaseError::invalid(
+                    "height.fin_half_height",
+                    "a caudal fin needs its height at the tail as well as fin_start",
+                ));
+            }
+            (None, Some(_)) => {
+                return Err(CaseError::invalid(
+                    "height.fin_start",
+                    "a caudal fin needs where it begins as well as fin_half_height",
+                ));
+            }
+        };
+        Ok(Height {
+            max_half_height: self.max_half_height,
+            centre: self.centre,
+            half_span: self.half_span,
+            fin,
+        })
+    }
 }
 
 fn default_max_half_height() -> f64 {
@@ -501,15 +536,10 @@ impl SwimCase {
                 }
             }
             3 => {
-                let height = self
-                    .fish
-                    .height
-                    .as_ref()
-                    .map_or(Height::carangiform(), |h| Height {
-                        max_half_height: h.max_half_height,
-                        centre: h.centre,
-                        half_span: h.half_span,
-                    });
+                let height = match &self.fish.height {
+                    Some(h) => h.height()?,
+                    None => Height::carangiform(),
+                };
                 shape = shape.with_height(height)?;
                 half_depth = w.half_depth.unwrap_or(DEFAULT_HALF_DEPTH);
             }

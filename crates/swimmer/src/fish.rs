@@ -80,9 +80,9 @@ impl FishShape {
         })
     }
 
-    /// Largest vertical semi-axis, body lengths (0 in 2D).
+    /// Largest vertical semi-axis over the body, fin included, body lengths (0 in 2D).
     pub fn max_half_height(&self) -> f64 {
-        self.height.map_or(0.0, |h| h.max_half_height)
+        self.height.map_or(0.0, |h| h.tallest())
     }
 
     /// Checks every field (see [`FishShape::new`]).

@@ -19,7 +19,7 @@ pub use controller::{Bout, Ended, GaitController, GaitRule, Phase, Reading, Spee
 pub use error::SwimmerError;
 pub use fish::{Deformation, Fish, FishShape, MaterialPoint, Pose};
 pub use kinematics::{Envelope, Midline, MidlinePoint, Undulation};
-pub use profile::{Height, Profile};
+pub use profile::{CaudalFin, Height, Profile};
 pub use swim::{
     FlowFields, Fluid, Motion, Numerics, Sample, SwimSetup, Swimmer, Window, WindowRefinement,
 };

@@ -114,29 +114,48 @@ impl Profile {
 
 /// Vertical semi-axis h(s) of a 3D fish's elliptic cross-sections, s ∈ [0, 1] arc length from the
 /// snout in body lengths, h in body lengths: an ellipse in s,
-/// h(s) = h_max sqrt(1 − ((s − s_c)/a)²), zero outside [0, 1].
+/// e(s) = h_max sqrt(1 − ((s − s_c)/a)²), zero outside [0, 1], and optionally a caudal fin.
 ///
 /// Together with [`Profile`] (the lateral semi-axis w(s)) it gives the body's surface: at every s an
 /// ellipse of semi-axes w(s) across and h(s) up. The default is CubismUP's "stefan" pair, whose body is
-/// 0.16 L tall at mid-length.
+/// 0.16 L tall at mid-length and 0.044 L tall at the tail, without a fin.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Height {
-    /// Largest vertical semi-axis h_max (body lengths).
+    /// Largest vertical semi-axis of the body's ellipse h_max (body lengths).
     pub max_half_height: f64,
-    /// Where the height is largest, s_c (body lengths), in (0, 1).
+    /// Where the body's ellipse is tallest, s_c (body lengths), in (0, 1).
     pub centre: f64,
     /// Half the length of the height ellipse a (body lengths), at least max(s_c, 1 − s_c) so that the
     /// height is positive over the whole body behind the snout.
     pub half_span: f64,
+    /// A caudal fin that makes the tail taller, or `None` for the body's ellipse alone.
+    pub fin: Option<CaudalFin>,
+}
+
+/// A caudal fin: behind `start` the height is h(s) = sqrt(e(s)² + f(s)²) with f rising linearly from 0
+/// at `start` to `half_height` at the tail, f(s) = half_height (s − start)/(1 − start).
+///
+/// The fin is as thin as the body's lateral profile makes the tail (the stefan tail tapers to a
+/// point), so it is a triangular plate that widens upwards and downwards towards the tail. The
+/// blend keeps h smooth where the fin meets the body (h² has a continuous slope), and h² is a
+/// quadratic in s behind `start`, so the narrowest point of the caudal peduncle is known in closed
+/// form ([`Height::fin_waist`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CaudalFin {
+    /// Where the fin begins, body lengths from the snout, in [s_c, 1) (behind the tallest section).
+    pub start: f64,
+    /// The fin's vertical semi-axis at the tail (body lengths), positive.
+    pub half_height: f64,
 }
 
 impl Height {
-    /// CubismUP's "stefan" height: h(s) = 0.08 sqrt(1 − ((s − 0.51)/0.51)²) body lengths.
+    /// CubismUP's "stefan" height: h(s) = 0.08 sqrt(1 − ((s − 0.51)/0.51)²) body lengths, no fin.
     pub fn carangiform() -> Self {
         Self {
             max_half_height: 0.08,
             centre: 0.51,
             half_span: 0.51,
+            fin: None,
         }
     }
 
@@ -162,6 +181,24 @@ impl Height {
                 "at least max(centre, 1 − centre) = {needed} body lengths, so that the height stays positive to the tail"
             ),
             self.half_span,
+        )?;
+        let Some(fin) = self.fin else {
+            return Ok(());
+        };
+        require(
+            fin.start >= self.centre && fin.start < 1.0,
+            "height.fin_start",
+            &format!(
+                "centre ≤ fin_start < 1, behind the tallest section at {} body lengths",
+                self.centre
+            ),
+            fin.start,
+        )?;
+        require(
+            fin.half_height.is_finite() && fin.half_height > 0.0,
+            "height.fin_half_height",
+            "a positive number of body lengths",
+            fin.half_height,
         )
     }
 
@@ -170,8 +207,39 @@ impl Height {
         if !(0.0..=1.0).contains(&s) {
             return 0.0;
         }
+        let body = self.ellipse_squared(s);
+        match self.fin {
+            Some(fin) if s > fin.start => {
+                let f = fin.half_height * (s - fin.start) / (1.0 - fin.start);
+                (body + f * f).sqrt()
+            }
+            _ => body.sqrt(),
+        }
+    }
+
+    /// e(s)², the body's ellipse squared (body lengths²), clipped at zero.
+    fn ellipse_squared(&self, s: f64) -> f64 {
         let u = (s - self.centre) / self.half_span;
-        self.max_half_height * (1.0 - u * u).max(0.0).sqrt()
+        (self.max_half_height * self.max_half_height * (1.0 - u * u)).max(0.0)
+    }
+
+    /// The largest vertical semi-axis over the body (body lengths): h_max, or the fin's height at the
+    /// tail where that is larger (h² is a quadratic behind the fin's start, largest at an end there).
+    pub fn tallest(&self) -> f64 {
+        self.max_half_height.max(self.half_height(1.0))
+    }
+
+    /// Where h has its least value behind the fin's start (the caudal peduncle's waist, body lengths),
+    /// if it has one inside (start, 1): the vertex of the quadratic h²(s) = e(s)² + f(s)² when it
+    /// opens upwards. `None` without a fin.
+    pub fn fin_waist(&self) -> Option<f64> {
+        let fin = self.fin?;
+        let k = fin.half_height / (1.0 - fin.start);
+        let b = self.max_half_height / self.half_span;
+        // d(h²)/ds = −2 b² (s − s_c) + 2 k² (s − start) = 0.
+        let curvature = k * k - b * b;
+        let vertex = (k * k * fin.start - b * b * self.centre) / curvature;
+        (curvature > 0.0 && vertex > fin.start && vertex < 1.0).then_some(vertex)
     }
 }
 
@@ -197,6 +265,70 @@ mod tests {
         bad = h;
         bad.max_half_height = 0.0;
         assert!(bad.validate().is_err());
+    }
+
+    #[test]
+    fn a_caudal_fin_raises_the_tail_smoothly_and_its_waist_and_top_are_the_extremes() {
+        let fin = CaudalFin {
+            start: 0.8,
+            half_height: 0.1,
+        };
+        let h = Height {
+            fin: Some(fin),
+            ..Height::carangiform()
+        };
+        h.validate().unwrap();
+        let plain = Height::carangiform();
+        // In front of the fin the height is the body's; at the tail sqrt(e² + F²).
+        for s in [0.1, 0.51, 0.79, 0.8] {
+            assert_eq!(h.half_height(s), plain.half_height(s));
+        }
+        let tail = (plain.half_height(1.0).powi(2) + 0.01).sqrt();
+        assert!((h.half_height(1.0) - tail).abs() < 1e-15);
+        // Continuous with a continuous slope where the fin begins.
+        let e = 1e-6;
+        let slope = |g: &Height, s: f64| (g.half_height(s + e) - g.half_height(s - e)) / (2.0 * e);
+        assert!((slope(&h, 0.8 + 2.0 * e) - slope(&plain, 0.8 + 2.0 * e)).abs() < 1e-3);
+        // The waist and the tallest section against a dense scan behind the fin's start.
+        let scan: Vec<(f64, f64)> = (0..=200_000)
+            .map(|k| {
+                let s = 0.8 + 0.2 * k as f64 / 200_000.0;
+                (s, h.half_height(s))
+            })
+            .collect();
+        let least =
+            scan.iter()
+                .copied()
+                .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        let waist = h.fin_waist().unwrap();
+        assert!((waist - least.0).abs() < 1e-5, "{waist} vs {}", least.0);
+        let top = (0..=100_000)
+            .map(|k| h.half_height(k as f64 / 100_000.0))
+            .fold(0.0, f64::max);
+        assert!((h.tallest() - top).abs() < 1e-12 && h.tallest() > 0.1);
+        assert_eq!(plain.fin_waist(), None);
+        assert_eq!(plain.tallest(), 0.08);
+        // A fin in front of the tallest section, or without height, names its field.
+        for (bad, field) in [
+            (CaudalFin { start: 0.4, ..fin }, "height.fin_start"),
+            (
+                CaudalFin {
+                    half_height: 0.0,
+                    ..fin
+                },
+                "height.fin_half_height",
+            ),
+        ] {
+            match (Height {
+                fin: Some(bad),
+                ..h
+            })
+            .validate()
+            {
+                Err(SwimmerError::Invalid { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{other:?}"),
+            }
+        }
     }
 
     #[test]

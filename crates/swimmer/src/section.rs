@@ -227,7 +227,9 @@ impl StraightBody {
         // The snout circle peaks at its radius or where it ends, whichever comes first; the width
         // falls after the snout.
         let widest = [l * p.head_end.min(p.head_half_width), l * p.head_end];
-        let tallest = [l * self.height.centre; 2];
+        // The height peaks at its ellipse's centre and, with a fin, has a waist where the fin takes over.
+        let centre = l * self.height.centre;
+        let tallest = [centre, self.height.fin_waist().map_or(centre, |w| l * w)];
         let one = |f: &dyn Fn(f64) -> f64, peaks: [f64; 2]| {
             let at = f(s);
             let mut c = (f(lo) - at).abs().max((f(hi) - at).abs());
@@ -355,6 +357,20 @@ mod tests {
         }
     }
 
+    /// The stefan body with a caudal fin from 0.8 L, 0.2 L tall at the tail.
+    fn finned_body() -> StraightBody {
+        StraightBody {
+            height: Height {
+                fin: Some(crate::profile::CaudalFin {
+                    start: 0.8,
+                    half_height: 0.1,
+                }),
+                ..Height::carangiform()
+            },
+            ..body()
+        }
+    }
+
     /// The distance to the body by brute force over a dense net of surface points (s graded
     /// towards the round snout), signed by [`StraightBody::contains`].
     fn brute_body(b: &StraightBody, s: f64, n: f64, z: f64) -> f64 {
@@ -403,6 +419,59 @@ mod tests {
                 (d - e).abs() < 2e-4 && d.abs() <= e.abs() + 1e-6,
                 "({s}, {n}, {z}): {d} vs {e}"
             );
+        }
+    }
+
+    #[test]
+    fn finned_body_distance_matches_brute_force_near_the_fin() {
+        let b = finned_body();
+        let points = [
+            (0.95, 0.002, 0.08),
+            (0.99, 0.0, 0.105),
+            (1.004, 0.001, 0.09),
+            (0.83, 0.01, 0.07),
+            (0.81, 0.02, 0.0),
+            (0.9, -0.004, -0.06),
+            (0.7, 0.0, 0.075),
+        ];
+        for (s, n, z) in points {
+            let d = b.distance(s, n, z, f64::INFINITY);
+            let e = brute_body(&b, s, n, z);
+            assert!(
+                (d - e).abs() < 2e-4 && d.abs() <= e.abs() + 1e-6,
+                "({s}, {n}, {z}): {d} vs {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_limited_search_on_the_finned_body_is_exact_below_its_radius() {
+        let b = finned_body();
+        let r = 0.01;
+        // A lattice over the tail, where the fin makes the height grow towards the tail.
+        for i in 0..=40 {
+            for j in 0..=8 {
+                for k in 0..=24 {
+                    let (s, n, z) = (
+                        0.7 + 0.32 * i as f64 / 40.0,
+                        0.04 * j as f64 / 8.0,
+                        0.13 * k as f64 / 24.0,
+                    );
+                    let exact = b.distance(s, n, z, f64::INFINITY);
+                    let limited = b.distance(s, n, z, r);
+                    if exact.abs() < r {
+                        assert!(
+                            (limited - exact).abs() < 1e-9,
+                            "({s}, {n}, {z}): {limited} vs {exact}"
+                        );
+                    } else {
+                        assert!(
+                            limited.abs() >= r && limited.signum() == exact.signum(),
+                            "({s}, {n}, {z}): {limited} vs {exact}"
+                        );
+                    }
+                }
+            }
         }
     }
 

@@ -174,6 +174,16 @@ fn bad_3d_input_names_the_field_and_writes_nothing() {
             "segments = 64\n[fish.height]\nmax_half_height = -0.01",
             "height.max_half_height",
         ),
+        (
+            "segments = 64",
+            "segments = 64\n[fish.height]\nfin_start = 0.8",
+            "height.fin_half_height",
+        ),
+        (
+            "segments = 64",
+            "segments = 64\n[fish.height]\nfin_start = 0.3\nfin_half_height = 0.1",
+            "height.fin_start",
+        ),
     ];
     assert_refused(&dir, BOUT_3D, &edits);
 }
