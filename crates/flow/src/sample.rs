@@ -116,6 +116,25 @@ pub fn cell_vorticity<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<[f64
     })
 }
 
+/// The Q-criterion `Q = ½(‖Ω‖² − ‖S‖²)` at cell centres (1/time²), Ω and S the antisymmetric and
+/// symmetric parts of the velocity gradient: positive where rotation beats strain, the usual marker
+/// of vortex cores (Hunt, Wray & Moin 1988). Computed as `−½ Σ ∂u_a/∂x_b ∂u_b/∂x_a`, the same
+/// identity, from the central gradient [`cell_vorticity`] uses.
+pub fn cell_q_criterion<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<f64> {
+    let g = sim.hierarchy().grid(l);
+    let u = sim.level_velocity(l);
+    per_cell(sim, l, |i, _| {
+        let grad = velocity_gradient(g, u, i);
+        let mut q = 0.0;
+        for (a, row) in grad.iter().enumerate() {
+            for (b, dadb) in row.iter().enumerate() {
+                q -= 0.5 * dadb * grad[b][a];
+            }
+        }
+        q
+    })
+}
+
 /// Body mask `1 − μ₀` at cell centres (dimensionless): 1 inside a body, 0 in the fluid, smooth over
 /// the BDIM band of half-width `kernel_width · h` (the finest cells), using the nearest body's
 /// signed distance.
@@ -168,5 +187,31 @@ mod tests {
         // The cell centres nearest the ball's centre are solid; the corners are fluid.
         assert!(m[3 + 8 * 3] > 0.9 && m[0] < 1e-12);
         assert!(cell_pressure(&sim, 0).iter().all(|&p| p == 0.0));
+        // Rotation at rate 1: Q = ½‖Ω‖² = 1 (no strain).
+        assert!((cell_q_criterion(&sim, 0)[k] - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn q_criterion_is_the_rotation_rate_squared_less_the_strain_rate_squared() {
+        let grid = Grid::<3>::new([8, 8, 8], 0.25, [-1.0; 3]).unwrap();
+        let settings = FlowSettings::new(0.01, 1.0, 0.25);
+        let mut sim =
+            Simulation::new(grid, Boundaries::periodic(), settings, Vec::new(), false).unwrap();
+        let k = 3 + 8 * (4 + 8 * 4);
+        // Pure strain u = (x, −y, 0): ‖S‖² = 2, Q = −1.
+        sim.set_velocity(|a, x| match a {
+            0 => x[0],
+            1 => -x[1],
+            _ => 0.0,
+        });
+        assert!((cell_q_criterion(&sim, 0)[k] + 1.0).abs() < 1e-12);
+        // Rotation about z at rate 2 (Q = 4) plus a shear ∂w/∂x = 3, whose rotation and strain
+        // cancel in Q.
+        sim.set_velocity(|a, x| match a {
+            0 => -2.0 * x[1],
+            1 => 2.0 * x[0],
+            _ => 3.0 * x[0],
+        });
+        assert!((cell_q_criterion(&sim, 0)[k] - 4.0).abs() < 1e-12);
     }
 }

@@ -528,6 +528,7 @@ impl<const D: usize> Runner<D> {
                 "moment": moment_unit,
                 "pressure_residual": "m²/s² (kinematic pressure, integrated Poisson form)",
                 "body_mask": "1 (1 − μ₀: 1 inside a body, 0 in the fluid)",
+                "q_criterion": "1/s² (½(‖Ω‖² − ‖S‖²), positive in vortex cores)",
             },
         });
         let text = serde_json::to_string_pretty(&summary)
@@ -572,7 +573,7 @@ fn control_volume<const D: usize>(
 }
 
 /// The `.vti` bytes of the current flow, one image per level (base first): velocity, pressure,
-/// vorticity and body mask at cell centres, and on a level with a finer one above it the cells
+/// vorticity, body mask and the Q-criterion at cell centres, and on a level with a finer one above it the cells
 /// that one covers.
 pub(crate) fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<Vec<u8>> {
     let levels = sim.hierarchy().levels();
@@ -618,9 +619,14 @@ fn level_snapshot<const D: usize>(sim: &Simulation<D>, l: usize) -> Vec<u8> {
             components: 1,
             values: sample::body_mask(sim, l),
         },
+        CellArray {
+            name: "q_criterion",
+            components: 1,
+            values: sample::cell_q_criterion(sim, l),
+        },
     ];
     let mut units =
-        "time s, length m, velocity m/s, pressure Pa, vorticity 1/s, body_mask 1 (1 - mu0)"
+        "time s, length m, velocity m/s, pressure Pa, vorticity 1/s, body_mask 1 (1 - mu0), q_criterion 1/s^2"
             .to_string();
     if l + 1 < sim.hierarchy().levels() {
         arrays.push(CellArray {

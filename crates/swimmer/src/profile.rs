@@ -296,10 +296,10 @@ mod tests {
                 (s, h.half_height(s))
             })
             .collect();
-        let least =
-            scan.iter()
-                .copied()
-                .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
+        let least = scan
+            .iter()
+            .copied()
+            .fold((0.0, f64::INFINITY), |a, b| if b.1 < a.1 { b } else { a });
         let waist = h.fin_waist().unwrap();
         assert!((waist - least.0).abs() < 1e-5, "{waist} vs {}", least.0);
         let top = (0..=100_000)

@@ -249,6 +249,9 @@ fn the_vti_header_and_appended_data_read_back() {
     assert!(mask[10 + 32 * 8] > 0.99 && mask[0] == 0.0);
     assert_eq!(vti.array("vorticity").0, 1);
     assert!(vti.array("pressure").1.iter().all(|&p| p == 0.0));
+    // A uniform stream has no velocity gradient: Q = 0 on every cell.
+    let (c, q) = vti.array("q_criterion");
+    assert!(c == 1 && q.len() == cells && q.iter().all(|&q| q == 0.0));
     let pvd = std::fs::read_to_string(out.join("fields.pvd")).unwrap();
     assert!(
         pvd.contains("<DataSet timestep=\"0e0\" part=\"0\" file=\"fields/step-00000000.vti\"/>")
