@@ -327,6 +327,7 @@ impl Sweep {
             picture_interval,
             field_times: Vec::new(),
             vorticity_limit: None,
+            q_level: None,
             picture_levels: false,
             glide: None,
         }

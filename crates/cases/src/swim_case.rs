@@ -352,6 +352,10 @@ pub struct RunSpec {
     pub field_times: Vec<f64>,
     /// Colour limit of the vorticity pictures, 1/s (default 20 f).
     pub vorticity_limit: Option<f64>,
+    /// The Q-criterion level of a 3D run's vortex-core views (`vortex-cores/t-*.png` at the field
+    /// times), 1/s² (default (vorticity_limit / 8)², the Q of solid rotation at a quarter of the
+    /// limit's vorticity).
+    pub q_level: Option<f64>,
     /// Outline every refined level's box in the vorticity pictures and the GIF (default false).
     #[serde(default)]
     pub picture_levels: bool,
@@ -433,6 +437,9 @@ impl SwimCase {
         }
         if let Some(v) = r.vorticity_limit {
             positive(v, "run.vorticity_limit", "a vorticity > 0 in 1/s")?;
+        }
+        if let Some(v) = r.q_level {
+            positive(v, "run.q_level", "a Q-criterion level > 0 in 1/s²")?;
         }
         for (k, &t) in r.field_times.iter().enumerate() {
             if !(t.is_finite() && t >= 0.0) {

@@ -206,16 +206,26 @@ pub fn render(frame: &Frame, limit: f64, scale: u32) -> Result<RgbImage> {
 /// Writes `frame` rendered by [`render`] as a PNG file at `path` (atomically), with the time
 /// `t = … s` in the top-left corner when `label` is set.
 pub fn write_png(path: &Path, frame: &Frame, limit: f64, scale: u32, label: bool) -> Result<()> {
-    let mut picture = render(frame, limit, scale)?;
+    let picture = render(frame, limit, scale)?;
+    let text = format!("t = {:.3} s", frame.time);
+    write_labelled_png(path, picture, label.then_some(text.as_str()))
+}
+
+/// Writes `picture` to `path` as PNG, with `label` in black at its top left if given.
+pub(crate) fn write_labelled_png(
+    path: &Path,
+    mut picture: RgbImage,
+    label: Option<&str>,
+) -> Result<()> {
     let (w, h) = picture.dimensions();
-    if label {
+    if let Some(text) = label {
         register_font();
         let root = BitMapBackend::with_buffer(&mut picture, (w, h)).into_drawing_area();
         let style = ("sans-serif", (h / 16).max(12)).into_font().color(&BLACK);
-        root.draw_text(&format!("t = {:.3} s", frame.time), &style, (4, 4))
-            .map_err(|e| RenderError::Picture(format!("cannot draw the time label: {e}")))?;
+        root.draw_text(text, &style, (4, 4))
+            .map_err(|e| RenderError::Picture(format!("cannot draw the label: {e}")))?;
         root.present()
-            .map_err(|e| RenderError::Picture(format!("cannot draw the time label: {e}")))?;
+            .map_err(|e| RenderError::Picture(format!("cannot draw the label: {e}")))?;
     }
     let mut bytes = Vec::new();
     image::codecs::png::PngEncoder::new(&mut bytes)

@@ -16,6 +16,7 @@ use crate::monitor::Monitor;
 use crate::swim_outputs::{per_dimension, write_plots};
 use crate::{Outcome, RunOptions, StopReason};
 use cases::swim_case::{MotionSpec, SwimCase};
+use render::vortex_cores::{self, View};
 use render::vorticity::{Frame, GifRecorder, write_png};
 use render::write_atomic;
 use swimmer::glide::GlideCurve;
@@ -193,6 +194,19 @@ where
                     l => dirs.fields().join(format!("level-{l}")),
                 };
                 write_atomic(&dir.join(format!("t-{tf:08.4}.vti")), bytes)?;
+            }
+            if let Some(volume) = core_volume(&swimmer) {
+                let q_level = case.run.q_level.unwrap_or((limit / 8.0).powi(2));
+                std::fs::create_dir_all(dirs.cores()).map_err(|e| {
+                    RunError::io(format!("cannot create {}", dirs.cores().display()), e)
+                })?;
+                vortex_cores::write_png(
+                    &dirs.cores().join(format!("t-{tf:08.4}.png")),
+                    &volume,
+                    q_level,
+                    limit,
+                    &View::default(),
+                )?;
             }
             next_field += 1;
         }
@@ -492,6 +506,53 @@ where
         time: sim.time(),
         outlines,
     }
+}
+
+/// The most cells the vortex-core view samples the window on (about 200 MB of f64 fields).
+const CORE_VIEW_CELLS: usize = 8 << 20;
+
+/// The whole window of a 3D run sampled for the vortex-core view, on the finest level whose cells
+/// over the window number at most [`CORE_VIEW_CELLS`]; `None` in 2D.
+fn core_volume<const D: usize>(swimmer: &Swimmer<D>) -> Option<vortex_cores::Volume>
+where
+    Fish: flow::Body<D>,
+{
+    if D != 3 {
+        return None;
+    }
+    let sim = swimmer.simulation();
+    let g = sim.hierarchy().grid(0);
+    let levels = sim.hierarchy().levels();
+    let k = (0..levels)
+        .rev()
+        .find(|&k| g.cells() << (3 * k) <= CORE_VIEW_CELLS)
+        .unwrap_or(0);
+    let per_level =
+        |f: &dyn Fn(usize) -> Vec<f64>| -> Vec<Vec<f64>> { (0..levels).map(f).collect() };
+    let q = per_level(&|l| flow::sample::cell_q_criterion(sim, l));
+    let mask = per_level(&|l| flow::sample::body_mask(sim, l));
+    let wz = per_level(&|l| {
+        flow::sample::cell_vorticity(sim, l)
+            .iter()
+            .map(|w| w[2])
+            .collect()
+    });
+    let all = 0..usize::MAX;
+    let (n, q) = flow::sample::composite(sim, &q, k, 0.0, all.clone());
+    let (_, mask) = flow::sample::composite(sim, &mask, k, 0.0, all.clone());
+    let (_, vorticity_z) = flow::sample::composite(sim, &wz, k, 0.0, all);
+    let mut origin = [0.0; 3];
+    origin[..D].copy_from_slice(&g.origin[..D]);
+    origin[0] += swimmer.frame_position();
+    Some(vortex_cores::Volume {
+        n: std::array::from_fn(|a| if a < D { n[a] } else { 1 }),
+        h: g.h / (1 << k) as f64,
+        origin,
+        q,
+        mask,
+        vorticity_z,
+        time: sim.time(),
+    })
 }
 
 /// The values on the middle plane of `n[2]` layers of cells (flat order, direction 0 fastest): the
@@ -888,6 +949,9 @@ impl Dirs {
     }
     fn fields(&self) -> PathBuf {
         self.root.join("fields")
+    }
+    fn cores(&self) -> PathBuf {
+        self.root.join("vortex-cores")
     }
     fn plots(&self) -> PathBuf {
         self.root.join("plots")

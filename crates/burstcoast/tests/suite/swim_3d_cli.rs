@@ -103,6 +103,7 @@ fn a_3d_bout_starts_forward_held_level_and_writes_3d_units() {
     }
     for f in [
         "fields/t-000.0100.vti",
+        "vortex-cores/t-000.0100.png",
         "vorticity/t-000.0000.png",
         "vorticity.gif",
         "plots/fig4b_speed.png",
