@@ -140,7 +140,9 @@ fn burst_series(dir: &Path, frequency: f64, alpha: f64, dim: usize) -> Result<Ve
 }
 
 /// The coast after the release: time and distance since the release, kept where the velocity has
-/// dropped by at least 0.1 % since the last kept sample (so the table decelerates strictly).
+/// dropped by at least 0.1 % since the last kept sample (so the table decelerates strictly), up to
+/// the body's stop: a run that goes on after the speed reaches zero is no longer a coast
+/// (docs/DATABASE.md, "The coast's end").
 fn coast_table(dir: &Path, release: f64) -> Result<Vec<CoastSample>> {
     let s = Samples::read(&dir.join("samples.csv"))?;
     let t = s.column("time_s")?;
@@ -161,6 +163,9 @@ fn coast_table(dir: &Path, release: f64) -> Result<Vec<CoastSample>> {
             velocity: u[k],
             distance: x[k] - x0,
         };
+        if c.velocity <= 0.0 {
+            break;
+        }
         let keep = match out.last() {
             None => true,
             Some(l) => {
@@ -255,7 +260,7 @@ pub fn assemble(sweep: &Sweep, dir: &Path) -> Result<serde_json::Value> {
              peak-to-peak tail excursion of the kinematics; burst_series holds the zero-phase low-pass \
              (cutoff f, the end continued by its own last tail-beat period) of the raw speed, power and \
              thrust every 1/(20 f) s. Coast: the straight body towed at {} x the largest U_T for \
-             {} s, then released; coast.csv keeps samples at least 0.1 % slower than the previous one. \
+             {} s, then released; coast.csv keeps samples at least 0.1 % slower than the previous one, up to the body's stop. \
              Glide drag: the mean filtered drag over the last fifth of each tow of {} L. \
              rate_coefficient: least-squares fit of U/U_T = 1 - exp(-a t f sqrt(A/L)) over every \
              burst_series sample. {}",
@@ -352,6 +357,29 @@ mod tests {
     /// Low-pass gain |H|² of the forward-backward order-4 Butterworth at `f` for cutoff `fc`.
     fn gain(f: f64, fc: f64) -> f64 {
         1.0 / (1.0 + (f / fc).powi(8))
+    }
+
+    #[test]
+    fn the_coast_table_ends_where_the_body_stops() {
+        // Towed at 0.1 m/s until 0.2 s, then U = 0.1 (1 − (t − 0.2)/3), through zero at 3.2 s and on.
+        let dir = std::env::temp_dir().join(format!("burstcoast-coast-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut csv = String::from("time_s,speed_m_s,distance_m\n");
+        for k in 0..=340 {
+            let t = 0.01 * f64::from(k);
+            let c = (t - 0.2).max(0.0);
+            let (u, x) = (0.1 * (1.0 - c / 3.0), 0.1 * t - 0.1 * c * c / 6.0);
+            csv += &format!("{t:.9e},{u:.9e},{x:.9e}\n");
+        }
+        std::fs::write(dir.join("samples.csv"), csv).unwrap();
+        let table = coast_table(&dir, 0.2);
+        std::fs::remove_dir_all(&dir).unwrap();
+        let table = table.unwrap();
+        let last = table.last().unwrap();
+        assert!(table.iter().all(|c| c.velocity > 0.0));
+        // The last positive sample is 2.99 s after the release (the one at 3.0 s is zero).
+        assert!((last.time - 2.99).abs() < 1e-9, "{last:?}");
+        assert!((table[0].velocity - 0.1).abs() < 1e-12 && table[0].time == 0.0);
     }
 
     #[test]
