@@ -934,6 +934,13 @@ impl<const D: usize> Simulation<D> {
     pub fn next_step(&self) -> f64 {
         self.dt
     }
+    /// Sets the next time step from the current velocity (the CFL limit on every level and the
+    /// viscous limit), e.g. after [`Simulation::shift_frame`] set the water moving before the first
+    /// step; fails if the velocity is not finite.
+    pub fn refresh_step(&mut self) -> Result<(), FlowError> {
+        self.dt = self.next_dt()?;
+        Ok(())
+    }
     /// Overrides the next time step (e.g. to land on an output time); it is not checked against CFL.
     pub fn set_next_step(&mut self, dt: f64) {
         self.dt = dt;

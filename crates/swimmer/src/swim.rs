@@ -561,6 +561,8 @@ where
             Motion::Tow { speed } | Motion::Released { speed, .. } => {
                 frame_velocity = -speed;
                 sim.shift_frame(lift([frame_velocity, 0.0]))?;
+                // The water now streams past at the tow speed: the first step obeys its CFL limit.
+                sim.refresh_step()?;
             }
         }
         let v0 = [frame_velocity, 0.0];

@@ -57,6 +57,21 @@ where
     assert!((downstream - 2.0 * LENGTH).abs() < 1e-12, "{downstream}");
 }
 
+/// A towed body's first step obeys the case's CFL limit on the finest cells (it had taken the
+/// solver's default first step, CFL 0.5 at the velocity scale, and diverged on two refined levels).
+#[test]
+fn a_tow_starts_with_a_step_inside_its_cfl_limit() {
+    let mut setup = *swimmer::<2>().setup();
+    let speed = 0.08;
+    setup.motion = Motion::Tow { speed };
+    let s = Swimmer::<2>::new(setup).unwrap();
+    let h = LENGTH / setup.window.finest_cells_per_length() as f64;
+    let limit = setup.numerics.cfl * h / speed;
+    let dt = s.simulation().next_step();
+    assert!(dt <= limit * (1.0 + 1e-12), "{dt} against {limit}");
+    assert!(dt >= 0.5 * limit, "{dt} against {limit}");
+}
+
 /// A window whose half-height and half-depth are not whole numbers of cells keeps the fish's
 /// planes y = 0 and z = 0 on cell faces, a whole number of cells on each side.
 #[test]
