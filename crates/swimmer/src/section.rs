@@ -410,11 +410,16 @@ mod tests {
             (0.9, 0.01, 0.03),
             (0.7, -0.05, -0.02),
         ];
-        for (s, n, z) in points {
+        assert_matches_brute_force(&b, &points);
+    }
+
+    /// The distance of each point against [`brute_body`]: the net's spacing (≤ 0.001 in s, 0.5°
+    /// round) bounds the brute force's error; the search itself is exact to about 1e-6 L even at the
+    /// round snout.
+    fn assert_matches_brute_force(b: &StraightBody, points: &[(f64, f64, f64)]) {
+        for &(s, n, z) in points {
             let d = b.distance(s, n, z, f64::INFINITY);
-            let e = brute_body(&b, s, n, z);
-            // The net's spacing (≤ 0.001 in s, 0.5° round) bounds the brute force's error; the
-            // search itself is exact to about 1e-6 L even at the round snout.
+            let e = brute_body(b, s, n, z);
             assert!(
                 (d - e).abs() < 2e-4 && d.abs() <= e.abs() + 1e-6,
                 "({s}, {n}, {z}): {d} vs {e}"
@@ -434,14 +439,7 @@ mod tests {
             (0.9, -0.004, -0.06),
             (0.7, 0.0, 0.075),
         ];
-        for (s, n, z) in points {
-            let d = b.distance(s, n, z, f64::INFINITY);
-            let e = brute_body(&b, s, n, z);
-            assert!(
-                (d - e).abs() < 2e-4 && d.abs() <= e.abs() + 1e-6,
-                "({s}, {n}, {z}): {d} vs {e}"
-            );
-        }
+        assert_matches_brute_force(&b, &points);
     }
 
     #[test]
