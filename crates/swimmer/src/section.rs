@@ -255,6 +255,10 @@ fn parabola_vertex(p: [(f64, f64); 3]) -> Option<f64> {
     (den < 0.0 && v > x0 && v < x2 && v != x1).then_some(v)
 }
 
+/// Distance from an axis, as a fraction of the semi-axis along it, below which [`ellipse_foot`]
+/// treats a point as on the axis (the error it makes is of order this squared).
+const AXIS: f64 = 1e-12;
+
 /// The nearest point (x, y) to (p, q), p, q ≥ 0, on the ellipse x²/a² + y²/b² = 1 (a, b ≥ 0; a
 /// zero semi-axis makes the ellipse a segment, both a point), and its distance.
 ///
@@ -279,11 +283,13 @@ pub fn ellipse_foot(p: f64, q: f64, a: f64, b: f64) -> (f64, f64, f64) {
             (0.0, a, a)
         };
     }
-    if p == 0.0 {
+    // Within round-off of an axis the point is on it: Newton's root would sit on the pole, where
+    // t + b² (or t + a²) cancels to zero and the foot turns 0/0.
+    if p <= AXIS * a {
         return (0.0, b, (q - b).abs());
     }
     let (a2, b2) = (a * a, b * b);
-    if q == 0.0 {
+    if q <= AXIS * b {
         let x = a2 * p / (a2 - b2);
         return if x < a {
             let y = b * (1.0 - (x / a).powi(2)).sqrt();
@@ -347,6 +353,26 @@ mod tests {
         }
         assert_eq!(ellipse_foot(0.5, 0.2, 1.0, 0.0), (0.5, 0.0, 0.2));
         assert!((ellipse_foot(1.3, 0.4, 1.0, 0.0).2 - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn points_within_round_off_of_an_axis_have_the_axis_foot() {
+        // Inside, near the major axis (the foot off the axis, the root at the pole) and near the
+        // minor one, in both orders of the semi-axes: a few ulps off the axis as a refined grid's
+        // faces put them, as well as on it.
+        for (a, b) in [(1.0, 0.5), (0.5, 1.0)] {
+            for off in [0.0, 6.8e-20, 1e-16] {
+                for (p, q) in [(0.2, off), (off, 0.3), (0.05, off)] {
+                    let (x, y, d) = ellipse_foot(p, q, a, b);
+                    assert!(
+                        x.is_finite() && y.is_finite() && d.is_finite(),
+                        "({p}, {q})"
+                    );
+                    let e = brute_ellipse(p, q, a, b);
+                    assert!((d - e).abs() < 1e-9, "({p}, {q}) on ({a}, {b}): {d} vs {e}");
+                }
+            }
+        }
     }
 
     fn body() -> StraightBody {
