@@ -75,7 +75,7 @@ def main():
         grid = levels[part]
         cells = grid["cells"] + [1] * (3 - dim)
         expected = {"velocity": 3, "pressure": 1, "vorticity": 1 if dim == 2 else 3,
-                    "body_mask": 1}
+                    "body_mask": 1, "q_criterion": 1}
         if part + 1 < len(levels):
             expected["refined"] = 1
         reader = vtkXMLImageDataReader()
