@@ -226,9 +226,14 @@ fn check(v: &Volume) -> Result<()> {
     Ok(())
 }
 
+/// The flat index of cell `p` in a volume of `n` cells (x fastest).
+fn flat(n: [usize; 3], p: [usize; 3]) -> usize {
+    p[0] + n[0] * (p[1] + n[1] * p[2])
+}
+
 /// The gradient of `f` at cell `c` (per cell, central differences, one-sided at the grid's edge).
 fn gradient(f: &[f64], n: [usize; 3], c: [usize; 3]) -> [f64; 3] {
-    let at = |p: [usize; 3]| f[p[0] + n[0] * (p[1] + n[1] * p[2])];
+    let at = |p: [usize; 3]| f[flat(n, p)];
     std::array::from_fn(|a| {
         let (mut lo, mut hi) = (c, c);
         lo[a] = c[a].saturating_sub(1);
@@ -249,7 +254,6 @@ fn draw_surface(
     paint: &dyn Fn([usize; 3], f64, usize) -> [u8; 3],
 ) {
     let n = v.n;
-    let flat = |p: [usize; 3]| p[0] + n[0] * (p[1] + n[1] * p[2]);
     let e = canvas.basis[0];
     for z in 0..n[2] {
         for y in 0..n[1] {
@@ -261,7 +265,7 @@ fn draw_surface(
                     }
                     let mut d = c;
                     d[a] += 1;
-                    let (f0, f1) = (f[flat(c)], f[flat(d)]);
+                    let (f0, f1) = (f[flat(n, c)], f[flat(n, d)]);
                     if (f0 >= level) == (f1 >= level) {
                         continue;
                     }
@@ -317,11 +321,10 @@ pub fn render(volume: &Volume, q_level: f64, limit: f64, view: &View) -> Result<
     let hi: [f64; 3] = std::array::from_fn(|a| v.origin[a] + v.n[a] as f64 * v.h);
     let mut canvas = Canvas::new(v.origin, hi, view)?;
     let n = v.n;
-    let flat = |p: [usize; 3]| p[0] + n[0] * (p[1] + n[1] * p[2]);
     let lerp = |f: &[f64], c: [usize; 3], t: f64, a: usize| {
         let mut d = c;
         d[a] += 1;
-        f[flat(c)] + t * (f[flat(d)] - f[flat(c)])
+        f[flat(n, c)] + t * (f[flat(n, d)] - f[flat(n, c)])
     };
     let outside = |c: [usize; 3], t: f64, a: usize| lerp(&v.mask, c, t, a) < 0.5;
     let core = |c: [usize; 3], t: f64, a: usize| {

@@ -573,8 +573,8 @@ fn control_volume<const D: usize>(
 }
 
 /// The `.vti` bytes of the current flow, one image per level (base first): velocity, pressure,
-/// vorticity, body mask and the Q-criterion at cell centres, and on a level with a finer one above it the cells
-/// that one covers.
+/// vorticity, body mask and the Q-criterion at cell centres, and on a level with a finer one above
+/// it the cells that one covers.
 pub(crate) fn snapshot<const D: usize>(sim: &Simulation<D>) -> Vec<Vec<u8>> {
     let levels = sim.hierarchy().levels();
     (0..levels).map(|l| level_snapshot(sim, l)).collect()
