@@ -83,26 +83,27 @@ fn parent_outside<const D: usize>(
     (c, delta)
 }
 
-/// The parent field `xc` at offset `delta` (parent cells, 0 along `d`) from the centre of parent
-/// cell `c`, by a quadratic along the face's directions (and their mixed term in 3D).
+/// The parent field `xc` at offset `delta` (parent cells, 0 along `d`) from the centre of the
+/// parent cell at flat index `i`, by a quadratic along the face's directions (and their mixed
+/// term in 3D).
 fn along_face<const D: usize>(
     gc: &Grid<D>,
     xc: &[f64],
-    c: [usize; D],
+    i: usize,
     d: usize,
     delta: [f64; D],
 ) -> f64 {
-    let i = gc.cell(c);
     let x0 = xc[i];
     let mut v = x0;
-    let tangents: Vec<usize> = (0..D).filter(|&t| t != d).collect();
-    for &t in &tangents {
+    for t in (0..D).filter(|&t| t != d) {
         let s = gc.stride[t];
         let (m, p) = (xc[i - s], xc[i + s]);
         let e = delta[t];
         v += 0.5 * e * (p - m) + 0.5 * e * e * (p - 2.0 * x0 + m);
     }
-    if let [t1, t2] = tangents[..] {
+    if D == 3 {
+        let (t1, t2) = ((d + 1) % 3, (d + 2) % 3);
+        let (t1, t2) = (t1.min(t2), t1.max(t2));
         let (s1, s2) = (gc.stride[t1], gc.stride[t2]);
         let mixed = xc[i + s1 + s2] - xc[i + s1 - s2] - xc[i - s1 + s2] + xc[i - s1 - s2];
         v += 0.25 * delta[t1] * delta[t2] * mixed;
@@ -125,11 +126,66 @@ pub fn fill_ghosts<const D: usize>(
             for_rim(gf, d, side, |r| {
                 let outside = coarse.map_or(0.0, |xc| {
                     let (c, delta) = parent_outside(pl, r.index, d, side);
-                    along_face(gc, xc, c, d, delta)
+                    along_face(gc, xc, gc.cell(c), d, delta)
                 });
                 xf[r.ghost] =
                     WEIGHTS[0] * outside + WEIGHTS[1] * xf[r.cell] + WEIGHTS[2] * xf[r.inner];
             });
+        }
+    }
+}
+
+/// [`fill_ghosts`] for repeated fills of one level from one parent field, the same values to the
+/// bit: the rim's cells are listed once, and the parent's part of every ghost (the quadratic along
+/// the face) is taken once per parent field ([`RimGhosts::set_parent`]), so a fill before each
+/// colour of a smoothing sweep only combines it with the two fine cells inside.
+pub struct RimGhosts<const D: usize> {
+    /// Ghost, cell next to the face and the cell behind it, per rim cell in [`fill_ghosts`]' order.
+    cells: Vec<[usize; 3]>,
+    /// The parent cell outside (flat index of the parent level), its face's normal and the rim
+    /// cell's offset from the parent's centre, per rim cell.
+    parents: Vec<(usize, usize, [f64; D])>,
+    /// The parent's value beside every rim cell's ghost for the current parent field.
+    outside: Vec<f64>,
+}
+
+impl<const D: usize> RimGhosts<D> {
+    /// The rim of the fine level `gf` on its parent `gc` (placement `pl`), parent values zero.
+    pub fn new(gf: &Grid<D>, gc: &Grid<D>, pl: &Placement<D>) -> Self {
+        let (mut cells, mut parents) = (Vec::new(), Vec::new());
+        for d in 0..D {
+            for side in 0..2 {
+                for_rim(gf, d, side, |r| {
+                    cells.push([r.ghost, r.cell, r.inner]);
+                    let (c, delta) = parent_outside(pl, r.index, d, side);
+                    parents.push((gc.cell(c), d, delta));
+                });
+            }
+        }
+        Self {
+            outside: vec![0.0; cells.len()],
+            cells,
+            parents,
+        }
+    }
+
+    /// Takes the parent's part of every ghost from `coarse` on the parent grid `gc` (`None`: a
+    /// parent field of zeros).
+    pub fn set_parent(&mut self, gc: &Grid<D>, coarse: Option<&[f64]>) {
+        match coarse {
+            None => self.outside.iter_mut().for_each(|v| *v = 0.0),
+            Some(xc) => {
+                for (v, &(i, d, delta)) in self.outside.iter_mut().zip(&self.parents) {
+                    *v = along_face(gc, xc, i, d, delta);
+                }
+            }
+        }
+    }
+
+    /// Fills the ghosts of `xf` from the parent's part and the fine cells inside.
+    pub fn fill(&self, xf: &mut [f64]) {
+        for (&[ghost, cell, inner], outside) in self.cells.iter().zip(&self.outside) {
+            xf[ghost] = WEIGHTS[0] * outside + WEIGHTS[1] * xf[cell] + WEIGHTS[2] * xf[inner];
         }
     }
 }
@@ -298,6 +354,34 @@ mod tests {
     fn ghost_values_are_exact_for_quadratics_in_2d_and_3d() {
         ghosts_are_exact_for_quadratics::<2>(&[([3, 4], [8, 9])]);
         ghosts_are_exact_for_quadratics::<3>(&[([3, 4, 2], [8, 9, 7])]);
+    }
+
+    fn rim_table_matches_the_reference<const D: usize>(boxes: &[([usize; D], [usize; D])]) {
+        let base = Grid::<D>::new([12; D], 0.125, [0.1; D]).unwrap();
+        let h = Hierarchy::new(base, boxes).unwrap();
+        let (gc, gf, pl) = (h.grid(0), h.grid(1), h.placement(1));
+        let xc = sampled(gc, |x| {
+            (3.0 * x[0]).sin() + (x.iter().sum::<f64>() * 1.7).cos()
+        });
+        let xf = sampled(gf, |x| (2.0 * x[D - 1]).cos() * (1.0 + x[0]));
+        let mut table = RimGhosts::new(gf, gc, pl);
+        for coarse in [Some(&xc[..]), None] {
+            let (mut reference, mut fast) = (xf.clone(), xf.clone());
+            fill_ghosts(gf, &mut reference, gc, coarse, pl);
+            table.set_parent(gc, coarse);
+            table.fill(&mut fast);
+            let same = reference
+                .iter()
+                .zip(&fast)
+                .all(|(r, f)| r.to_bits() == f.to_bits());
+            assert!(same, "parent given: {}", coarse.is_some());
+        }
+    }
+
+    #[test]
+    fn the_rim_table_fills_the_reference_ghosts_to_the_bit() {
+        rim_table_matches_the_reference::<2>(&[([3, 4], [8, 9])]);
+        rim_table_matches_the_reference::<3>(&[([3, 4, 2], [8, 9, 7])]);
     }
 
     #[test]

@@ -20,7 +20,9 @@
 use crate::boundary::{Boundaries, Side};
 use crate::grid::GHOST;
 use crate::multigrid::{Poisson, SolveStats};
-use crate::refine::coarse_fine::{fill_ghosts, parent_faces, parent_fluxes, prolong_add, restrict};
+use crate::refine::coarse_fine::{
+    RimGhosts, fill_ghosts, parent_faces, parent_fluxes, prolong_add, restrict,
+};
 use crate::refine::faces::restrict_faces;
 use crate::refine::hierarchy::Hierarchy;
 
@@ -36,6 +38,8 @@ pub struct CompositePoisson<const D: usize> {
     e: Vec<Vec<f64>>,
     w: Vec<Vec<f64>>,
     b0: Vec<f64>,
+    /// The coarse–fine ghosts of levels 1 and up for the smoothing sweeps.
+    rims: Vec<RimGhosts<D>>,
     /// Red–black Gauss–Seidel sweeps of a refined level before and after its parent's correction.
     pub sweeps: usize,
     /// Upper bound on cycles per solve.
@@ -56,7 +60,14 @@ impl<const D: usize> CompositePoisson<D> {
         let zeros: Vec<Vec<f64>> = (0..hierarchy.levels())
             .map(|l| hierarchy.grid(l).zeros())
             .collect();
+        let rims = (1..hierarchy.levels())
+            .map(|l| {
+                let (g, gc) = (hierarchy.grid(l), hierarchy.grid(l - 1));
+                RimGhosts::new(g, gc, hierarchy.placement(l))
+            })
+            .collect();
         Self {
+            rims,
             b0: hierarchy.grid(0).zeros(),
             e: zeros.clone(),
             w: zeros,
@@ -265,14 +276,16 @@ impl<const D: usize> CompositePoisson<D> {
         }
         let mut e = std::mem::take(&mut self.e);
         let mut w = std::mem::take(&mut self.w);
+        let mut rims = std::mem::take(&mut self.rims);
         let mut rho = Vec::new();
         for l in (1..=top).rev() {
+            rims[l - 1].set_parent(self.hierarchy.grid(l - 1), None);
             for _ in 0..self.sweeps {
-                self.smooth(l, &mut e[l], &w[l], None);
+                self.smooth(l, &mut e[l], &w[l], &rims[l - 1]);
             }
             let h = &self.hierarchy;
             let (g, gc, pl) = (h.grid(l), h.grid(l - 1), h.placement(l));
-            fill_ghosts(g, &mut e[l], gc, None, pl);
+            rims[l - 1].fill(&mut e[l]);
             rho.resize(g.len(), 0.0);
             self.level_apply(l, &e[l], &mut rho);
             for (r, wl) in rho.iter_mut().zip(&w[l]) {
@@ -305,25 +318,26 @@ impl<const D: usize> CompositePoisson<D> {
                 &parents[l - 1],
                 h.placement(l),
             );
+            rims[l - 1].set_parent(h.grid(l - 1), Some(&parents[l - 1]));
             for _ in 0..self.sweeps {
-                self.smooth(l, &mut rest[0], &w[l], Some(&parents[l - 1]));
+                self.smooth(l, &mut rest[0], &w[l], &rims[l - 1]);
             }
         }
+        self.rims = rims;
         self.e = e;
         self.w = w;
     }
 
     /// One red–black Gauss–Seidel sweep of `A_l e = r` on refined level `l` (its own operator on
-    /// every cell of its box), the ghosts filled from the parent correction `parent` (zero if
-    /// `None`) before each colour.
-    fn smooth(&self, l: usize, e: &mut [f64], r: &[f64], parent: Option<&[f64]>) {
-        let h = &self.hierarchy;
-        let (g, gc, pl) = (h.grid(l), h.grid(l - 1), h.placement(l));
+    /// every cell of its box), the ghosts filled by `ghosts` (set to the parent correction) before
+    /// each colour.
+    fn smooth(&self, l: usize, e: &mut [f64], r: &[f64], ghosts: &RimGhosts<D>) {
+        let g = self.hierarchy.grid(l);
         let k = g.h.powi(D as i32 - 2);
         let coef = &self.fine_coef[l - 1];
         let (lo, hi) = g.interior();
         for colour in 0..2 {
-            fill_ghosts(g, e, gc, parent, pl);
+            ghosts.fill(e);
             // Row by row, every other cell from the row's first cell of this colour.
             g.for_rows(lo, hi, |start, len| {
                 let first = (colour + g.unflat(start).iter().sum::<usize>()) % 2;
