@@ -561,15 +561,18 @@ impl<const D: usize> Simulation<D> {
         })
     }
 
-    /// Boundary conditions and level transfers at the end of a stage, with the convective outflow
-    /// from the step's starting values `start`.
+    /// Boundary conditions and level transfers at the end of a stage, before its projection, with
+    /// the convective outflow from the step's starting values `start`.
     fn finish_stage(&mut self, dt: f64, start: &OutflowStart) {
         if self.has_outflow() {
             self.fill_base();
             self.bc
                 .outflow(self.hierarchy.grid(0), &mut self.u[0], start, dt);
         }
-        self.synchronise();
+        // The projection reads only the faces each level owns (and the parent faces on and under
+        // the boxes): the refined levels' ghost faces are filled after it.
+        levels::restrict_velocity(&self.hierarchy, &mut self.u);
+        self.fill_base();
     }
 
     /// The rigid velocity of every free body at time `t` for the finest level's velocity field
