@@ -109,6 +109,42 @@ pub struct CoastSpec {
     /// Coasting time after the release, s.
     #[serde(default = "default_coast_duration")]
     pub duration: f64,
+    /// The coast's own window, where it needs more water than the bursts: a decelerating body
+    /// sets far more water moving than it leaves behind (docs/DATABASE.md, "The coast's end").
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<CoastWindowSpec>,
+}
+
+/// `[coast.window]`: the sides of the coast's window that differ from the sweep's `[window]`, L
+/// (the resolution stays the sweep's).
+#[derive(Debug, Clone, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoastWindowSpec {
+    /// Water ahead of the snout, L.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ahead: Option<f64>,
+    /// Water behind the tail, L.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub behind: Option<f64>,
+    /// Half the box's lateral extent, L.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_height: Option<f64>,
+    /// Half the box's vertical extent of a 3D fish, L.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_depth: Option<f64>,
+}
+
+impl CoastWindowSpec {
+    /// `window` with these sides in place of its own.
+    fn over(&self, window: &WindowSpec) -> WindowSpec {
+        WindowSpec {
+            cells_per_length: window.cells_per_length,
+            ahead: self.ahead.unwrap_or(window.ahead),
+            behind: self.behind.unwrap_or(window.behind),
+            half_height: self.half_height.unwrap_or(window.half_height),
+            half_depth: self.half_depth.or(window.half_depth),
+        }
+    }
 }
 
 fn default_speed_factor() -> f64 {
@@ -127,6 +163,7 @@ impl Default for CoastSpec {
             speed_factor: default_speed_factor(),
             hold: default_hold(),
             duration: default_coast_duration(),
+            window: None,
         }
     }
 }
@@ -378,17 +415,22 @@ impl Sweep {
         }
     }
 
-    /// The coast: towed at `speed` (m/s) for `coast.hold`, then released for `coast.duration`.
+    /// The coast: towed at `speed` (m/s) for `coast.hold`, then released for `coast.duration`, in
+    /// the sweep's window with the sides `[coast.window]` gives.
     pub fn coast_case(&self, speed: f64) -> SwimCase {
         let duration = self.coast.hold + self.coast.duration;
-        self.base(
+        let mut case = self.base(
             self.straight(),
             MotionSpec::Released {
                 speed,
                 release: self.coast.hold,
             },
             Self::run_spec(duration, None, duration / 40.0),
-        )
+        );
+        if let Some(w) = &self.coast.window {
+            case.window = w.over(&self.window);
+        }
+        case
     }
 
     /// A closed-loop gait with this sweep's fish, fluid, window and numerics: bursts at (`frequency` Hz,
@@ -417,5 +459,36 @@ impl Sweep {
             toml::to_string(self).map_err(|e| CaseError::invalid("sweep", e.to_string()))?;
         let d = Sha256::digest(canonical.as_bytes());
         Ok(d.iter().map(|b| format!("{b:02x}")).collect())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const CI: &str = include_str!("../../../examples/sweep-ci.toml");
+
+    #[test]
+    fn the_coast_takes_its_own_window_sides_and_the_other_entries_keep_the_sweeps() {
+        let plain = Sweep::parse(CI).unwrap();
+        let text = format!("{CI}\n[coast.window]\nahead = 2.0\nhalf_height = 1.5\n");
+        let sweep = Sweep::parse(&text).unwrap();
+        let coast = sweep.coast_case(0.1).window;
+        let own = &plain.window;
+        assert_eq!(
+            (coast.ahead, coast.behind, coast.half_height),
+            (2.0, own.behind, 1.5)
+        );
+        assert_eq!(coast.cells_per_length, own.cells_per_length);
+        for e in sweep.entries().into_iter().filter(|e| *e != Entry::Coast) {
+            let w = sweep.case(e).window;
+            assert_eq!((w.ahead, w.half_height), (own.ahead, own.half_height));
+        }
+        assert_ne!(sweep.hash().unwrap(), plain.hash().unwrap());
+        let coast = plain.coast_case(0.1).window;
+        assert_eq!(
+            (coast.ahead, coast.half_height),
+            (own.ahead, own.half_height)
+        );
     }
 }

@@ -344,6 +344,11 @@ fn bad_sweeps_are_refused_in_one_line_and_nothing_is_written() {
             "[coast]\nspeed_factor = 0.9",
             "coast.speed_factor",
         ),
+        (
+            "[coast]",
+            "[coast.window]\nahead = -1.0\n[coast]",
+            "window.ahead",
+        ),
     ] {
         let bad = root.join("bad.toml");
         std::fs::write(&bad, text.replacen(from, to, 1)).unwrap();
