@@ -70,6 +70,27 @@ pub trait Body<const D: usize>: Send + Sync {
         }
         hess
     }
+    /// Whether this shape's [`Body::distance_hessian`] is [`differenced_normals`] of
+    /// [`Body::normal`] at `x ± h e_b`: then a caller that has the normals of a grid's cells (step
+    /// `h` apart) forms it from those instead of six more normal searches per cell.
+    fn hessian_from_normals(&self) -> bool {
+        false
+    }
+}
+
+/// The symmetrised central difference of step `h` of the unit normal, `½(∂n_a/∂x_b + ∂n_b/∂x_a)`
+/// (1/length), from `normal(b, side)`: the normal at `x − h e_b` (side 0) and `x + h e_b` (side 1).
+/// The Hessian of an exact signed distance, for shapes whose normal is cheaper than two more
+/// distance searches per direction.
+pub fn differenced_normals<const D: usize>(
+    h: f64,
+    normal: impl Fn(usize, usize) -> [f64; D],
+) -> [[f64; D]; D] {
+    let dn: [[f64; D]; D] = std::array::from_fn(|b| {
+        let (nm, np) = (normal(b, 0), normal(b, 1));
+        std::array::from_fn(|a| (np[a] - nm[a]) / (2.0 * h))
+    });
+    std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (dn[b][a] + dn[a][b])))
 }
 
 /// Prescribed rigid translation of a body's reference point.

@@ -6,10 +6,12 @@
 //! outer edge, the offset surface `d = ε + h/2` (see [`surface_elements`]). Summing the elements
 //! gives the force; splitting them by the sign of a component gives thrust and drag.
 
-use crate::body::surface_delta;
+use crate::body::{differenced_normals, surface_delta};
 use crate::grid::{GHOST, Grid};
 use crate::interpolate;
 use crate::simulation::Simulation;
+use rayon::prelude::*;
+use std::collections::HashMap;
 
 /// One surface element of a body (all in the solver's units; stresses include the density).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -156,42 +158,75 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     let p = sim.pressure();
     let (rho, mu) = (s.density, s.nu * s.density);
     let dv = g.cell_volume();
-    let element_at = |idx: [usize; D]| -> Option<SurfaceElement<D>> {
+    // The band's cells with their distance and normal, in flat order whatever the number of
+    // threads, so every sum over the elements is too.
+    let band = g.collect_planes(lo, hi, |i, idx| {
         let x = g.centre(idx);
         let d = body.distance_within(x, t, eps);
-        let weight = surface_delta(d, eps);
-        if weight == 0.0 {
-            return None;
-        }
-        let n = body.normal(x, t, g.h);
-        let shape = across_normal(body.distance_hessian(x, t, g.h), n);
-        let level_area = weight * dv;
-        let along = |s: f64| -> [f64; D] { std::array::from_fn(|c| x[c] + s * n[c]) };
-        let edge = along(offset - d);
-        let velocity = sim.body_velocity(k, edge);
-        let uf = interpolate::velocity(g, u, edge);
-        let flux = EdgeFlux {
-            normal: n,
-            pressure: rho * interpolate::scalar(g, p, edge),
-            gradient: interpolate::velocity_gradient(g, u, edge),
-            relative: std::array::from_fn(|a| uf[a] - velocity[a]),
-        };
-        let area = level_area * offset_jacobian(shape, -d);
-        let edge_area = level_area * offset_jacobian(shape, offset - d);
-        let (pressure, viscous) = flux.forces(rho, mu, edge_area);
-        Some(SurfaceElement {
-            wall: along(-d),
-            position: edge,
-            normal: n,
-            area,
-            edge_area,
-            pressure,
-            viscous,
-            velocity,
-        })
+        (surface_delta(d, eps) != 0.0).then(|| (i, idx, d, body.normal(x, t, g.h)))
+    });
+    // A shape whose Hessian is its differenced normal takes it from the normals of the
+    // neighbouring cells, each searched once (the band's own, then the missing ones).
+    let normals: HashMap<usize, [f64; D]> = if body.hessian_from_normals() {
+        let mut known: HashMap<usize, [f64; D]> = band.iter().map(|e| (e.0, e.3)).collect();
+        let mut missing: Vec<usize> = band
+            .iter()
+            .flat_map(|e| (0..D).flat_map(move |b| [e.0 - g.stride[b], e.0 + g.stride[b]]))
+            .filter(|i| !known.contains_key(i))
+            .collect();
+        missing.sort_unstable();
+        missing.dedup();
+        let found: Vec<(usize, [f64; D])> = missing
+            .into_par_iter()
+            .map(|i| (i, body.normal(g.centre(g.unflat(i)), t, g.h)))
+            .collect();
+        known.extend(found);
+        known
+    } else {
+        HashMap::new()
     };
-    // In flat order whatever the number of threads, so every sum over the elements is too.
-    g.collect_planes(lo, hi, |_, idx| element_at(idx))
+    band.into_par_iter()
+        .map(|(i, idx, d, n)| {
+            let x = g.centre(idx);
+            let hessian = if body.hessian_from_normals() {
+                differenced_normals(g.h, |b, side| {
+                    let j = if side == 0 {
+                        i - g.stride[b]
+                    } else {
+                        i + g.stride[b]
+                    };
+                    normals[&j]
+                })
+            } else {
+                body.distance_hessian(x, t, g.h)
+            };
+            let shape = across_normal(hessian, n);
+            let level_area = surface_delta(d, eps) * dv;
+            let along = |s: f64| -> [f64; D] { std::array::from_fn(|c| x[c] + s * n[c]) };
+            let edge = along(offset - d);
+            let velocity = sim.body_velocity(k, edge);
+            let uf = interpolate::velocity(g, u, edge);
+            let flux = EdgeFlux {
+                normal: n,
+                pressure: rho * interpolate::scalar(g, p, edge),
+                gradient: interpolate::velocity_gradient(g, u, edge),
+                relative: std::array::from_fn(|a| uf[a] - velocity[a]),
+            };
+            let area = level_area * offset_jacobian(shape, -d);
+            let edge_area = level_area * offset_jacobian(shape, offset - d);
+            let (pressure, viscous) = flux.forces(rho, mu, edge_area);
+            SurfaceElement {
+                wall: along(-d),
+                position: edge,
+                normal: n,
+                area,
+                edge_area,
+                pressure,
+                viscous,
+                velocity,
+            }
+        })
+        .collect()
 }
 
 /// The flow at a point of the band's outer edge, in the solver's units.

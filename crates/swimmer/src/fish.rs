@@ -758,15 +758,16 @@ impl flow::Body<3> for Fish {
     /// band cell, every step).
     fn distance_hessian(&self, x: [f64; 3], t: f64, h: f64) -> [[f64; 3]; 3] {
         self.at_time(t, |f| {
-            let dn: [[f64; 3]; 3] = std::array::from_fn(|b| {
-                let (mut p, mut m) = (x, x);
-                p[b] += h;
-                m[b] -= h;
-                let (np, nm) = (f.solid_normal(p, h), f.solid_normal(m, h));
-                std::array::from_fn(|a| (np[a] - nm[a]) / (2.0 * h))
-            });
-            std::array::from_fn(|a| std::array::from_fn(|b| 0.5 * (dn[b][a] + dn[a][b])))
+            flow::body::differenced_normals(h, |b, side| {
+                let mut p = x;
+                p[b] += if side == 0 { -h } else { h };
+                f.solid_normal(p, h)
+            })
         })
+    }
+
+    fn hessian_from_normals(&self) -> bool {
+        true
     }
 
     /// The horizontal deformation velocity of the section through `x`; no vertical motion.

@@ -200,3 +200,71 @@ fn element_areas_add_up_to_the_wall_and_to_the_band_edge() {
         }
     }
 }
+
+/// A spinning ball whose Hessian is its differenced normal, given either by its own six normal
+/// searches (`cached` false) or by the caller from the normals of the neighbouring cells.
+struct DifferencedBall {
+    ball: SpinningBall,
+    cached: bool,
+}
+
+impl Body<3> for DifferencedBall {
+    fn distance(&self, x: [f64; 3], t: f64) -> f64 {
+        self.ball.distance(x, t)
+    }
+    fn velocity(&self, x: [f64; 3], t: f64) -> [f64; 3] {
+        self.ball.velocity(x, t)
+    }
+    fn bounds(&self, t: f64) -> ([f64; 3], [f64; 3]) {
+        Body::<3>::bounds(&self.ball, t)
+    }
+    fn normal(&self, x: [f64; 3], t: f64, h: f64) -> [f64; 3] {
+        self.ball.normal(x, t, h)
+    }
+    fn distance_hessian(&self, x: [f64; 3], t: f64, h: f64) -> [[f64; 3]; 3] {
+        flow::body::differenced_normals(h, |b, side| {
+            let mut p = x;
+            p[b] += if side == 0 { -h } else { h };
+            self.normal(p, t, h)
+        })
+    }
+    fn hessian_from_normals(&self) -> bool {
+        self.cached
+    }
+}
+
+#[test]
+fn elements_from_the_neighbours_normals_are_those_of_six_searches_per_cell() {
+    let omega = [0.3, -0.2, 1.0];
+    let elements = |cached: bool| {
+        let h = 1.0 / 6.0;
+        let grid = Grid::new([24; 3], h, [-2.0; 3]).unwrap();
+        let ball = SpinningBall { radius: 1.0, omega };
+        let body = DifferencedBall { ball, cached };
+        let settings = FlowSettings::new(0.01, 1.0, h);
+        let periodic = Boundaries::periodic();
+        let mut sim =
+            Simulation::new(grid, periodic, settings, vec![Box::new(body)], false).unwrap();
+        let flow = spinning_flow::<3>(omega);
+        sim.set_velocity(|a, x| flow(x)[a]);
+        surface_elements(&sim, 0)
+    };
+    let (reference, fast) = (elements(false), elements(true));
+    assert!(reference.len() > 500, "{}", reference.len());
+    assert_eq!(reference.len(), fast.len());
+    let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-12 * scale;
+    for (r, f) in reference.iter().zip(&fast) {
+        assert_eq!(r.position, f.position);
+        assert!(close(r.area, f.area, r.area), "{} {}", r.area, f.area);
+        assert!(close(r.edge_area, f.edge_area, r.edge_area));
+        let scale = r
+            .pressure
+            .iter()
+            .chain(&r.viscous)
+            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        for a in 0..3 {
+            assert!(close(r.pressure[a], f.pressure[a], scale));
+            assert!(close(r.viscous[a], f.viscous[a], scale));
+        }
+    }
+}
