@@ -127,7 +127,8 @@ pub fn velocity_gradient<const D: usize>(
 /// The element is the cell's patch of the level set `d(x)`, area `δ_ε(d) hᴰ`, carried along the
 /// normals to the wall and to the edge: areas scale by `det(I + s S)` over a normal distance `s`,
 /// with `S` the Hessian of the distance across the normal (the level set's shape operator, from
-/// [`crate::body::Body::distance_hessian`]), `s = −d` to the wall and `s = e − d` to the edge. For
+/// [`crate::body::Body::distance_hessian`], or the neighbouring cells' normals differenced where
+/// [`crate::body::Body::hessian_from_normals`]), `s = −d` to the wall and `s = e − d` to the edge. For
 /// a sphere of radius R the edge patches add up to `(1 + e/R)²` times the wall area, `(1 + e/R)` in
 /// 2D.
 ///
