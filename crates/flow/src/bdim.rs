@@ -39,25 +39,27 @@ impl<const D: usize> Immersed<D> {
     /// Measures `bodies` at time `t` with kernel half-width `eps` (length units).
     pub fn measure(grid: &Grid<D>, bodies: &[Box<dyn Body<D>>], t: f64, eps: f64) -> Self {
         let mut faces: [Vec<BodyFace<D>>; D] = std::array::from_fn(|_| Vec::new());
-        let nearest = |x: [f64; D]| -> Option<(usize, f64)> {
+        let nearest = |x: [f64; D]| -> Option<(usize, f64, Option<[f64; D]>)> {
             bodies
                 .iter()
                 .enumerate()
-                .map(|(k, b)| (k, b.distance_within(x, t, eps)))
+                .map(|(k, b)| {
+                    let (d, n) = b.distance_normal_within(x, t, eps, grid.h);
+                    (k, d, n)
+                })
                 .min_by(|a, b| a.1.total_cmp(&b.1))
         };
         for a in 0..D {
             let face_at = |i: usize, p: [usize; D]| -> Option<BodyFace<D>> {
                 let x = grid.face(a, p);
-                let (k, d) = nearest(x)?;
+                let (k, d, n) = nearest(x)?;
                 if d >= eps {
                     return None;
                 }
-                let b = &bodies[k];
                 let m0 = mu0(d, eps);
                 let m1 = mu1(d, eps);
                 let n = if m1 != 0.0 {
-                    b.normal(x, t, grid.h)
+                    n.unwrap_or_else(|| bodies[k].normal(x, t, grid.h))
                 } else {
                     [0.0; D]
                 };

@@ -16,6 +16,19 @@ pub trait Body<const D: usize>: Send + Sync {
     fn distance_within(&self, x: [f64; D], t: f64, _r: f64) -> f64 {
         self.distance(x, t)
     }
+    /// [`Body::distance_within`] and, where its magnitude is below `r`, [`Body::normal`] at `x`
+    /// (for the immersed boundary's band, which needs both): a shape whose distance search finds
+    /// the nearest surface point gives the normal from it, exact to the search's tolerance.
+    fn distance_normal_within(
+        &self,
+        x: [f64; D],
+        t: f64,
+        r: f64,
+        h: f64,
+    ) -> (f64, Option<[f64; D]>) {
+        let d = self.distance_within(x, t, r);
+        (d, (d.abs() < r).then(|| self.normal(x, t, h)))
+    }
     /// Body velocity at `x` and time `t` (velocity units); only read inside and near the body.
     fn velocity(&self, x: [f64; D], t: f64) -> [f64; D];
     /// An axis-aligned box `(low, high)` containing the whole body at time `t`.

@@ -163,8 +163,9 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     // threads, so every sum over the elements is too.
     let band = g.collect_planes(lo, hi, |i, idx| {
         let x = g.centre(idx);
-        let d = body.distance_within(x, t, eps);
-        (surface_delta(d, eps) != 0.0).then(|| (i, idx, d, body.normal(x, t, g.h)))
+        let (d, n) = body.distance_normal_within(x, t, eps, g.h);
+        (surface_delta(d, eps) != 0.0)
+            .then(|| (i, idx, d, n.unwrap_or_else(|| body.normal(x, t, g.h))))
     });
     // A shape whose Hessian is its differenced normal takes it from the normals of the
     // neighbouring cells, each searched once (the band's own, then the missing ones).

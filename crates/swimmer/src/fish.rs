@@ -15,7 +15,7 @@ use crate::error::{SwimmerError, require};
 use crate::kinematics::{MidlinePoint, Undulation};
 use crate::profile::{Height, Profile};
 use crate::quadrature::{gauss_chebyshev_second, gauss_legendre};
-use crate::section::StraightBody;
+use crate::section::{Foot, StraightBody};
 
 /// A fish: its width profile, its undulation and its size, with the midline resolution of its outline.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -594,6 +594,17 @@ impl Fish {
         }
     }
 
+    /// How far from the midline (m, horizontally) a point can be and still lie within `r` of the
+    /// surface: `r` plus twice the largest semi-axis.
+    fn solid_reach(&self, r: f64) -> f64 {
+        r + 2.0
+            * self.shape.length
+            * self
+                .shape
+                .max_half_height()
+                .max(self.shape.profile.max_half_width())
+    }
+
     /// The 3D signed distance of `x` (m), exact below `r` (see [`StraightBody::distance`]); for a
     /// shape without a height, the 2D distance of its horizontal position.
     fn solid_distance(&self, x: [f64; 3], r: f64) -> f64 {
@@ -601,12 +612,7 @@ impl Fish {
         let Some(body) = &self.straight else {
             return flow::Body::<2>::distance_within(self, xy, self.time, r);
         };
-        let reach = r + 2.0
-            * self.shape.length
-            * self
-                .shape
-                .max_half_height()
-                .max(self.shape.profile.max_half_width());
+        let reach = self.solid_reach(r);
         let near = self.midline.nearest_within(xy, reach * reach);
         if near.dist2 >= reach * reach {
             return reach;
@@ -625,14 +631,48 @@ impl Fish {
         };
         let c = self.midline_coordinates(xy, self.midline.nearest(xy));
         let foot = body.nearest(c.s, c.n, x[2], f64::INFINITY);
+        self.normal_from_foot(body, &c, x[2], foot)
+    }
+
+    /// The outward normal at the point of midline coordinates `c` and height `z` whose nearest
+    /// surface point of the straight body is `foot`.
+    fn normal_from_foot(
+        &self,
+        body: &StraightBody,
+        c: &MidlineCoordinates,
+        z: f64,
+        foot: Foot,
+    ) -> [f64; 3] {
         let local = if foot.distance.abs() > 1e-9 * self.shape.length {
-            [c.s - foot.s, c.n - foot.n, x[2] - foot.z].map(|v| v / foot.distance)
+            [c.s - foot.s, c.n - foot.n, z - foot.z].map(|v| v / foot.distance)
         } else {
             body.surface_normal(foot.s, foot.n, foot.z)
         };
         let horizontal = axpy(c.tangent.map(|v| v * local[0]), local[1], c.normal);
         let m = (dot(horizontal, horizontal) + local[2] * local[2]).sqrt();
         [horizontal[0] / m, horizontal[1] / m, local[2] / m]
+    }
+
+    /// [`Fish::solid_distance`] and, where its magnitude is below `r`, the outward normal from the
+    /// same nearest point (one search for both; [`Fish::solid_normal`] searches without a limit).
+    fn solid_distance_normal(&self, x: [f64; 3], r: f64, h: f64) -> (f64, Option<[f64; 3]>) {
+        let xy = [x[0], x[1]];
+        let Some(body) = &self.straight else {
+            let d = self.solid_distance(x, r);
+            return (d, (d.abs() < r).then(|| self.solid_normal(x, h)));
+        };
+        let reach = self.solid_reach(r);
+        let near = self.midline.nearest_within(xy, reach * reach);
+        if near.dist2 >= reach * reach {
+            return (reach, None);
+        }
+        let c = self.midline_coordinates(xy, near);
+        match body.distance_and_foot(c.s, c.n, x[2], r) {
+            (d, Some(foot)) if d.abs() < r => {
+                (d, Some(self.normal_from_foot(body, &c, x[2], foot)))
+            }
+            (d, _) => (d, None),
+        }
     }
 
     /// Deformation velocity (m/s) at the horizontal point `x`: the nearest midline point's velocity
@@ -751,6 +791,16 @@ impl flow::Body<3> for Fish {
     /// The outward unit normal (see the struct's documentation).
     fn normal(&self, x: [f64; 3], t: f64, h: f64) -> [f64; 3] {
         self.at_time(t, |f| f.solid_normal(x, h))
+    }
+
+    fn distance_normal_within(
+        &self,
+        x: [f64; 3],
+        t: f64,
+        r: f64,
+        h: f64,
+    ) -> (f64, Option<[f64; 3]>) {
+        self.at_time(t, |f| f.solid_distance_normal(x, r, h))
     }
 
     /// Central differences of step `h` of the nearest-point normal, symmetrised: six searches

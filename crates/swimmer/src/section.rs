@@ -103,6 +103,18 @@ impl StraightBody {
             .unwrap_or_else(|| self.nearest(s, n, z, r).distance)
     }
 
+    /// [`StraightBody::distance`] and the nearest surface point it searched for: none where a bound
+    /// alone shows the point to be at least `r` (m) from the surface.
+    pub fn distance_and_foot(&self, s: f64, n: f64, z: f64, r: f64) -> (f64, Option<Foot>) {
+        match self.far_distance(s, n, z, r) {
+            Some(d) => (d, None),
+            None => {
+                let foot = self.nearest(s, n, z, r);
+                (foot.distance, Some(foot))
+            }
+        }
+    }
+
     /// A signed distance of magnitude at least `r` (m) where a bound alone shows the point at arc
     /// length `s` (inside the body's length), offset `n` and height `z` to be that far from the
     /// surface, else `None`: with ρ² = (n/w)² + (z/h)² at the own section, the ellipse ρE widened by
