@@ -93,34 +93,42 @@ fn the_bent_surface_is_at_distance_zero_and_its_normal_leads_away() {
     }
 }
 
+/// A 40 × 12 × 8 lattice over the fish's bounding box widened by `2r` on every side.
+fn lattice(fish: &Fish, r: f64) -> Vec<[f64; 3]> {
+    let (lo, hi) = Body::<3>::bounds(fish, fish.time());
+    let mut out = Vec::new();
+    for i in 0..40 {
+        for j in 0..12 {
+            for k in 0..8 {
+                out.push([
+                    lo[0] - 2.0 * r + (hi[0] - lo[0] + 4.0 * r) * (i as f64 + 0.37) / 40.0,
+                    lo[1] - 2.0 * r + (hi[1] - lo[1] + 4.0 * r) * (j as f64 + 0.61) / 12.0,
+                    lo[2] - 2.0 * r + (hi[2] - lo[2] + 4.0 * r) * (k as f64 + 0.53) / 8.0,
+                ]);
+            }
+        }
+    }
+    out
+}
+
 #[test]
 fn a_limited_distance_is_exact_near_the_surface_and_keeps_its_sign_away_from_it() {
     let (fish, _) = placed(0.11, 0.02);
     let t = fish.time();
-    let (lo, hi) = Body::<3>::bounds(&fish, t);
     let r = LENGTH / 64.0;
     let mut near = 0;
-    for i in 0..40 {
-        for j in 0..12 {
-            for k in 0..8 {
-                let x = [
-                    lo[0] - 2.0 * r + (hi[0] - lo[0] + 4.0 * r) * (i as f64 + 0.37) / 40.0,
-                    lo[1] - 2.0 * r + (hi[1] - lo[1] + 4.0 * r) * (j as f64 + 0.61) / 12.0,
-                    lo[2] - 2.0 * r + (hi[2] - lo[2] + 4.0 * r) * (k as f64 + 0.53) / 8.0,
-                ];
-                let exact = Body::<3>::distance(&fish, x, t);
-                let limited = Body::<3>::distance_within(&fish, x, t, r);
-                if exact.abs() < r {
-                    near += 1;
-                    // Both searches end on the same minimum, to their tolerance of about 1e-6 L.
-                    assert!(
-                        (limited - exact).abs() < 1e-6 * LENGTH,
-                        "{x:?}: {limited} vs {exact}"
-                    );
-                } else {
-                    assert!(limited.abs() >= r && limited.signum() == exact.signum());
-                }
-            }
+    for x in lattice(&fish, r) {
+        let exact = Body::<3>::distance(&fish, x, t);
+        let limited = Body::<3>::distance_within(&fish, x, t, r);
+        if exact.abs() < r {
+            near += 1;
+            // Both searches end on the same minimum, to their tolerance of about 1e-6 L.
+            assert!(
+                (limited - exact).abs() < 1e-6 * LENGTH,
+                "{x:?}: {limited} vs {exact}"
+            );
+        } else {
+            assert!(limited.abs() >= r && limited.signum() == exact.signum());
         }
     }
     assert!(near > 50, "only {near} points near the surface");
@@ -212,28 +220,18 @@ fn the_hessian_from_normals_matches_the_reference_differences_of_the_distance() 
 fn one_search_gives_the_limited_distance_and_near_the_surface_the_normal() {
     let (fish, _) = placed(0.11, 0.02);
     let t = fish.time();
-    let (lo, hi) = Body::<3>::bounds(&fish, t);
     let r = LENGTH / 64.0;
     let (mut near, mut apart) = (0, 0.0f64);
-    for i in 0..40 {
-        for j in 0..12 {
-            for k in 0..8 {
-                let x = [
-                    lo[0] - 2.0 * r + (hi[0] - lo[0] + 4.0 * r) * (i as f64 + 0.37) / 40.0,
-                    lo[1] - 2.0 * r + (hi[1] - lo[1] + 4.0 * r) * (j as f64 + 0.61) / 12.0,
-                    lo[2] - 2.0 * r + (hi[2] - lo[2] + 4.0 * r) * (k as f64 + 0.53) / 8.0,
-                ];
-                let (d, n) = Body::<3>::distance_normal_within(&fish, x, t, r, r);
-                let limited = Body::<3>::distance_within(&fish, x, t, r);
-                assert_eq!(d.to_bits(), limited.to_bits(), "{x:?}");
-                assert_eq!(n.is_some(), d.abs() < r, "{x:?}: {d}");
-                let Some(n) = n else { continue };
-                near += 1;
-                let own = Body::<3>::normal(&fish, x, t, r);
-                let gap = (0..3).map(|a| (n[a] - own[a]).powi(2)).sum::<f64>().sqrt();
-                apart = apart.max(gap);
-            }
-        }
+    for x in lattice(&fish, r) {
+        let (d, n) = Body::<3>::distance_normal_within(&fish, x, t, r, r);
+        let limited = Body::<3>::distance_within(&fish, x, t, r);
+        assert_eq!(d.to_bits(), limited.to_bits(), "{x:?}");
+        assert_eq!(n.is_some(), d.abs() < r, "{x:?}: {d}");
+        let Some(n) = n else { continue };
+        near += 1;
+        let own = Body::<3>::normal(&fish, x, t, r);
+        let gap = (0..3).map(|a| (n[a] - own[a]).powi(2)).sum::<f64>().sqrt();
+        apart = apart.max(gap);
     }
     // The limited and the unlimited search end on the same nearest point to their tolerance: the
     // normals differ by at most 2.6e-3 here (measured; the distances by about 1e-6 L).
