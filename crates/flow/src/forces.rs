@@ -169,7 +169,8 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     });
     // A shape whose Hessian is its differenced normal takes it from the normals of the
     // neighbouring cells, each searched once (the band's own, then the missing ones).
-    let normals: HashMap<usize, [f64; D]> = if body.hessian_from_normals() {
+    let from_normals = body.hessian_from_normals();
+    let normals: HashMap<usize, [f64; D]> = if from_normals {
         let mut known: HashMap<usize, [f64; D]> = band.iter().map(|e| (e.0, e.3)).collect();
         let mut missing: Vec<usize> = band
             .iter()
@@ -190,7 +191,7 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     band.into_par_iter()
         .map(|(i, idx, d, n)| {
             let x = g.centre(idx);
-            let hessian = if body.hessian_from_normals() {
+            let hessian = if from_normals {
                 differenced_normals(g.h, |b, side| {
                     let j = if side == 0 {
                         i - g.stride[b]

@@ -594,15 +594,21 @@ impl Fish {
         }
     }
 
-    /// How far from the midline (m, horizontally) a point can be and still lie within `r` of the
-    /// surface: `r` plus twice the largest semi-axis.
-    fn solid_reach(&self, r: f64) -> f64 {
-        r + 2.0
+    /// The midline coordinates of the horizontal point `xy` for a search of the surface within `r`
+    /// of it, or `Err(reach)` where the midline is farther than `reach` = `r` plus twice the largest
+    /// semi-axis, so the surface is at least `reach` away.
+    fn within_reach(&self, xy: [f64; 2], r: f64) -> Result<MidlineCoordinates, f64> {
+        let reach = r + 2.0
             * self.shape.length
             * self
                 .shape
                 .max_half_height()
-                .max(self.shape.profile.max_half_width())
+                .max(self.shape.profile.max_half_width());
+        let near = self.midline.nearest_within(xy, reach * reach);
+        if near.dist2 >= reach * reach {
+            return Err(reach);
+        }
+        Ok(self.midline_coordinates(xy, near))
     }
 
     /// The 3D signed distance of `x` (m), exact below `r` (see [`StraightBody::distance`]); for a
@@ -612,13 +618,10 @@ impl Fish {
         let Some(body) = &self.straight else {
             return flow::Body::<2>::distance_within(self, xy, self.time, r);
         };
-        let reach = self.solid_reach(r);
-        let near = self.midline.nearest_within(xy, reach * reach);
-        if near.dist2 >= reach * reach {
-            return reach;
+        match self.within_reach(xy, r) {
+            Ok(c) => body.distance(c.s, c.n, x[2], r),
+            Err(reach) => reach,
         }
-        let c = self.midline_coordinates(xy, near);
-        body.distance(c.s, c.n, x[2], r)
     }
 
     /// The 3D outward normal at `x`: the direction from the nearest surface point of the straight
@@ -661,12 +664,10 @@ impl Fish {
             let d = self.solid_distance(x, r);
             return (d, (d.abs() < r).then(|| self.solid_normal(x, h)));
         };
-        let reach = self.solid_reach(r);
-        let near = self.midline.nearest_within(xy, reach * reach);
-        if near.dist2 >= reach * reach {
-            return (reach, None);
-        }
-        let c = self.midline_coordinates(xy, near);
+        let c = match self.within_reach(xy, r) {
+            Ok(c) => c,
+            Err(reach) => return (reach, None),
+        };
         match body.distance_and_foot(c.s, c.n, x[2], r) {
             (d, Some(foot)) if d.abs() < r => {
                 (d, Some(self.normal_from_foot(body, &c, x[2], foot)))
