@@ -8,7 +8,10 @@
 //! interpolation ([`coarse_fine::fill_ghosts`]), and the parent cell outside takes the sum of the
 //! fine fluxes through its face instead of its own: each flux is counted once with each sign, so
 //! the operator is conservative (its sum over all composite cells is zero for closed or periodic
-//! sides, to round-off).
+//! sides, to round-off). A cell with no open face (every face coefficient 0: the inside of a
+//! fixed body beyond its kernel) has no equation: it is left out of the source's mean, the
+//! residual and the smoothing, as the uniform multigrid leaves it out; held in, its source could
+//! only leave through faces of coefficient ±1e-17 and the solve would stall.
 //!
 //! **Cycle.** From the finest level down, a correction is smoothed (red–black Gauss–Seidel) with a
 //! zero parent correction behind its ghosts, its residual summed onto the covered parent cells and
@@ -40,6 +43,9 @@ pub struct CompositePoisson<const D: usize> {
     b0: Vec<f64>,
     /// The coarse–fine ghosts of levels 1 and up for the smoothing sweeps.
     rims: Vec<RimGhosts<D>>,
+    /// Flat indices of each level's interior cells with no open face (face coefficients summing
+    /// to 0 or less), which carry no equation.
+    closed: Vec<Vec<usize>>,
     /// Red–black Gauss–Seidel sweeps of a refined level before and after its parent's correction.
     pub sweeps: usize,
     /// Upper bound on cycles per solve.
@@ -68,6 +74,7 @@ impl<const D: usize> CompositePoisson<D> {
             .collect();
         Self {
             rims,
+            closed: vec![Vec::new(); hierarchy.levels()],
             b0: hierarchy.grid(0).zeros(),
             e: zeros.clone(),
             w: zeros,
@@ -105,6 +112,7 @@ impl<const D: usize> CompositePoisson<D> {
         let top = self.hierarchy.levels() - 1;
         if top == 0 {
             self.base.set_coefficients(overrides);
+            self.find_closed();
             return;
         }
         for d in 0..D {
@@ -143,6 +151,24 @@ impl<const D: usize> CompositePoisson<D> {
                 .collect()
         });
         self.base.set_coefficients(|d| lists[d].clone());
+        self.find_closed();
+    }
+
+    /// Lists every level's interior cells whose face coefficients sum to 0 or less.
+    fn find_closed(&mut self) {
+        for l in 0..self.hierarchy.levels() {
+            let g = self.hierarchy.grid(l);
+            let coef: [&[f64]; D] = std::array::from_fn(|d| self.coef(l, d));
+            let (lo, hi) = g.interior();
+            let mut closed = Vec::new();
+            g.for_range(lo, hi, |i, _| {
+                let open: f64 = (0..D).map(|d| coef[d][i] + coef[d][i + g.stride[d]]).sum();
+                if open <= 0.0 {
+                    closed.push(i);
+                }
+            });
+            self.closed[l] = closed;
+        }
     }
 
     /// The face coefficients of level `l` for the faces normal to `d`.
@@ -187,8 +213,8 @@ impl<const D: usize> CompositePoisson<D> {
 
     /// Solves `A x = (s − s̄) V` on the composite grid from the initial guess in `x` until the
     /// largest residual density `|s − s̄ − A x / V|` of a composite cell is at most `tol` (units of
-    /// `s`); `s̄` is the volume mean of `s` over the composite cells (the part of `s` the closed or
-    /// periodic problem can hold). Arrays are per level, of each level's padded length; on return
+    /// `s`); `s̄` is the volume mean of `s` over the composite cells with an open face (the part of
+    /// `s` the closed or periodic problem can hold), and cells with none keep their values. Arrays are per level, of each level's padded length; on return
     /// the covered cells of `x` hold the mean of their children and every ghost is filled.
     pub fn solve(&mut self, x: &mut [Vec<f64>], s: &[Vec<f64>], tol: f64) -> SolveStats {
         let mean = self.composite_mean(s);
@@ -224,7 +250,7 @@ impl<const D: usize> CompositePoisson<D> {
         stats
     }
 
-    /// The volume mean of `s` over the composite cells.
+    /// The volume mean of `s` over the composite cells with an open face.
     fn composite_mean(&self, s: &[Vec<f64>]) -> f64 {
         let (mut sum, mut volume) = (0.0, 0.0);
         for l in 0..self.hierarchy.levels() {
@@ -237,12 +263,18 @@ impl<const D: usize> CompositePoisson<D> {
                     volume += v;
                 }
             });
+            for &i in &self.closed[l] {
+                if !self.hierarchy.covered(l, g.unflat(i)) {
+                    sum -= s[l][i] * v;
+                    volume -= v;
+                }
+            }
         }
         sum / volume
     }
 
-    /// Writes the composite residual `(s − mean) V − A x` into the working residual `w` and returns
-    /// its largest density over the composite cells.
+    /// Writes the composite residual `(s − mean) V − A x` into the working residual `w` (0 on cells
+    /// with no open face) and returns its largest density over the composite cells.
     fn residual(&mut self, x: &mut [Vec<f64>], s: &[Vec<f64>], mean: f64) -> f64 {
         let mut w = std::mem::take(&mut self.w);
         self.apply(x, &mut w);
@@ -258,6 +290,9 @@ impl<const D: usize> CompositePoisson<D> {
                 }
             });
             self.zero_covered(l, wl);
+            for &i in &self.closed[l] {
+                wl[i] = 0.0;
+            }
             g.for_rows(lo, hi, |start, len| {
                 for r in &wl[start..start + len] {
                     worst = worst.max(r.abs() / v);
@@ -329,8 +364,8 @@ impl<const D: usize> CompositePoisson<D> {
     }
 
     /// One red–black Gauss–Seidel sweep of `A_l e = r` on refined level `l` (its own operator on
-    /// every cell of its box), the ghosts filled by `ghosts` (set to the parent correction) before
-    /// each colour.
+    /// every cell of its box with an open face), the ghosts filled by `ghosts` (set to the parent
+    /// correction) before each colour.
     fn smooth(&self, l: usize, e: &mut [f64], r: &[f64], ghosts: &RimGhosts<D>) {
         let g = self.hierarchy.grid(l);
         let k = g.h.powi(D as i32 - 2);
@@ -349,7 +384,9 @@ impl<const D: usize> CompositePoisson<D> {
                         diag += cl + ch;
                         off += cl * e[i - s] + ch * e[i + s];
                     }
-                    e[i] = (k * off - r[i]) / (k * diag);
+                    if diag > 0.0 {
+                        e[i] = (k * off - r[i]) / (k * diag);
+                    }
                 }
             });
         }

@@ -312,3 +312,50 @@ fn a_cycle_reduces_the_residual_about_as_much_as_a_uniform_v_cycle() {
     println!("residual reduction per cycle: composite {composite:.3}, uniform {base:.3}");
     assert!(composite < 0.25, "{composite}");
 }
+
+/// The immersed boundary's fluid fraction of a disc of radius 0.06 about the finest box's centre
+/// with the kernel half-width `eps`: 0 inside the disc beyond the kernel (its cells have no open
+/// face), as the projection sees a fixed body.
+fn disc_fraction(x: [f64; 2], eps: f64) -> f64 {
+    flow::body::mu0(radius(x) - 0.06, eps)
+}
+
+/// The residual reduction per cycle of a solve to 1e-9 on three nested levels of `n` cells each
+/// for a source whose mean is not zero, with the disc's fluid fraction on the finest level (kernel
+/// two finest cells wide) if `disc`, and the cycles it took.
+fn rate_per_cycle(n: usize, disc: bool) -> (f64, usize) {
+    let h = nested::<2>(n, 3);
+    let s = field(&h, |x| (5.0 * x[0]).sin() + x[1] * x[1]);
+    let mut x = field(&h, |_| 0.0);
+    let mut solver = CompositePoisson::new(h.clone(), [false; 2]);
+    if disc {
+        let g = h.grid(h.levels() - 1).clone();
+        let eps = 2.0 * g.h;
+        solver.set_coefficients(|d| {
+            let (mut lo, hi) = g.interior();
+            lo[d] += 1;
+            let mut list = Vec::new();
+            g.for_range(lo, hi, |i, p| {
+                list.push((i, disc_fraction(g.face(d, p), eps)))
+            });
+            list
+        });
+    }
+    solver.max_cycles = 0;
+    let r0 = solver.solve(&mut x, &s, 0.0).residual;
+    solver.max_cycles = 50;
+    let stats = solver.solve(&mut x, &s, 1e-9);
+    assert!(stats.converged, "disc {disc}: {stats:?}");
+    let rate = (stats.residual / r0).powf(1.0 / stats.cycles as f64);
+    (rate, stats.cycles)
+}
+
+#[test]
+fn a_body_closed_to_the_flow_inside_converges_about_as_fast_as_open_water() {
+    let (closed, cycles) = rate_per_cycle(32, true);
+    let (open, open_cycles) = rate_per_cycle(32, false);
+    println!(
+        "per cycle: with the body {closed:.3} ({cycles} cycles), without {open:.3} ({open_cycles} cycles)"
+    );
+    assert!(closed < 0.25, "{closed}");
+}
