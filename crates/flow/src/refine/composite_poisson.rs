@@ -16,7 +16,7 @@
 //! **Cycle.** From the finest level down, a correction is smoothed (red–black Gauss–Seidel) with a
 //! zero parent correction behind its ghosts, its residual summed onto the covered parent cells and
 //! its fluxes through the box's faces taken off the residual of the parent cells outside; the base
-//! level's correction comes from the uniform multigrid ([`Poisson`]); back up, every level adds
+//! level's correction is one V-cycle of the uniform multigrid ([`Poisson`]); back up, every level adds
 //! the linear interpolation of its parent's correction and is smoothed again with the parent
 //! correction behind its ghosts. The composite residual is measured after each cycle.
 
@@ -56,7 +56,10 @@ impl<const D: usize> CompositePoisson<D> {
     /// The solver for `hierarchy`, its base level periodic along the directions `periodic` marks
     /// and closed (zero normal gradient) on the other sides.
     pub fn new(hierarchy: Hierarchy<D>, periodic: [bool; D]) -> Self {
-        let base = Poisson::new(hierarchy.grid(0), periodic);
+        let mut base = Poisson::new(hierarchy.grid(0), periodic);
+        // One V-cycle per composite cycle: the composite residual is measured after every cycle,
+        // so a closer base solve only moves where the composite iteration stops (docs/METHOD.md).
+        base.max_cycles = 1;
         let fine_coef = (1..hierarchy.levels())
             .map(|l| {
                 let g = hierarchy.grid(l);
@@ -340,7 +343,7 @@ impl<const D: usize> CompositePoisson<D> {
             largest = largest.max(self.b0[i].abs());
         });
         if largest > 0.0 {
-            self.base.solve(&mut e[0], &mut self.b0, 1e-3 * largest);
+            self.base.solve(&mut e[0], &mut self.b0, 0.0);
         }
         self.sides.fill_scalar(&g0, &mut e[0]);
         for l in 1..=top {
