@@ -184,7 +184,7 @@ impl StepStats {
 /// refined levels.
 enum Pressure<const D: usize> {
     Uniform(Poisson<D>),
-    Composite(CompositePoisson<D>),
+    Composite(Box<CompositePoisson<D>>),
 }
 
 /// The state of a flow and its bodies, on one uniform grid or a stack of nested refined levels
@@ -269,7 +269,7 @@ impl<const D: usize> Simulation<D> {
         let pressure = if levels == 1 {
             Pressure::Uniform(Poisson::new(base, periodic))
         } else {
-            Pressure::Composite(CompositePoisson::new(hierarchy.clone(), periodic))
+            Pressure::Composite(Box::new(CompositePoisson::new(hierarchy.clone(), periodic)))
         };
         let fields: LevelVelocity<D> = (0..levels)
             .map(|l| std::array::from_fn(|_| hierarchy.grid(l).zeros()))
@@ -913,7 +913,8 @@ impl<const D: usize> Simulation<D> {
             .map(|l| hierarchy.grid(l).zeros())
             .collect();
         let periodic = std::array::from_fn(|d| self.bc.is_periodic(d));
-        self.pressure = Pressure::Composite(CompositePoisson::new(hierarchy.clone(), periodic));
+        self.pressure =
+            Pressure::Composite(Box::new(CompositePoisson::new(hierarchy.clone(), periodic)));
         self.grid = hierarchy.grid(top).clone();
         self.transfers = Transfers::new(&hierarchy);
         self.hierarchy = hierarchy;
