@@ -5,10 +5,12 @@
 //! ```sh
 //! RAYON_NUM_THREADS=1 cargo run --release -p flow --example dfg_tolerance -- 8 1e-6
 //! RAYON_NUM_THREADS=1 cargo run --release -p flow --example dfg_tolerance -- 2 1e-6 0.2
+//! RAYON_NUM_THREADS=1 cargo run --release -p flow --example dfg_tolerance -- 8 1e-6 0.8 refined
 //! ```
-//! Arguments: the refinement m (cell size 0.01/m m; default 4), the pressure tolerance on
-//! max|∇·u| h/U (default 1e-4, the solver's default) and the viscous fraction `f_ν` of the step
-//! limit `f_ν h²/(4ν)` (default 0.8, the case's; from m = 2 on it sets the step). Prints the
+//! Arguments: the refinement m (cell size 0.01/m m at the body; default 4), the pressure tolerance
+//! on max|∇·u| h/U (default 1e-4, the solver's default), the viscous fraction `f_ν` of the step
+//! limit `f_ν h²/(4ν)` (default 0.8, the case's; from m = 2 on it sets the step) and `refined` for
+//! the grid of `dfg-2d1-refined` (two refined levels, m a multiple of 4). Prints the
 //! coefficients at t = 5 s, the surface-stress drag split into its pressure and viscous parts, their
 //! mean and standard deviation over the last tenth of a second, and the V-cycles per step.
 
@@ -36,6 +38,11 @@ fn main() -> Result<(), Box<dyn Error>> {
             .map_err(|_| format!("viscous fraction: a number in (0, 1], not {a:?}"))?,
         None => 0.8,
     };
+    let refined = match args.next().as_deref() {
+        None | Some("uniform") => false,
+        Some("refined") => true,
+        Some(other) => return Err(format!("grid: uniform or refined, not {other:?}").into()),
+    };
     if m == 0 {
         return Err("refinement m: a whole number ≥ 1, not 0".into());
     }
@@ -43,7 +50,11 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut settings = dfg::settings(m, um, 0.5);
     settings.pressure_tolerance = tolerance;
     settings.viscous_limit = viscous;
-    let mut sim = dfg::simulation_with(m, um, settings)?;
+    let mut sim = if refined {
+        dfg::refined_simulation_with(m, um, settings)?
+    } else {
+        dfg::simulation_with(m, um, settings)?
+    };
     let (t_end, window) = (5.0, 0.1);
     let mut cycles = 0;
     let start = std::time::Instant::now();
@@ -59,7 +70,8 @@ fn main() -> Result<(), Box<dyn Error>> {
         format!("{mean:.5} ± {:.5}", var.sqrt())
     };
     println!(
-        "m {m}, pressure tolerance {tolerance:e}, viscous fraction {viscous}: {} steps (last Δt {:.4e} s), {:.2} V-cycles per step, {:.0} s",
+        "m {m} ({}), pressure tolerance {tolerance:e}, viscous fraction {viscous}: {} steps (last Δt {:.4e} s), {:.2} V-cycles per step, {:.0} s",
+        if refined { "refined" } else { "uniform" },
         sim.steps(),
         sim.last_step().dt,
         cycles as f64 / sim.steps() as f64,

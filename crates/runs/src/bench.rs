@@ -95,9 +95,12 @@ pub const CASES: [BenchCase; 10] = [
     },
     BenchCase {
         name: "dfg-2d2-refined-m8",
+        // The uniform cases' pressure tolerance (the validation case solves to a tighter one), so
+        // the two grids' costs per cell-step compare.
         build: || {
+            let dfg = flow::validation::dfg::settings(8, 1.5, 0.5);
             Ok(Sim::Two(Box::new(
-                flow::validation::dfg::refined_simulation(8, 1.5, 0.5)?,
+                flow::validation::dfg::refined_simulation_with(8, 1.5, dfg)?,
             )))
         },
     },
