@@ -16,8 +16,8 @@
 //! **Cycle.** From the finest level down, a correction is smoothed (red–black Gauss–Seidel) with a
 //! zero parent correction behind its ghosts, its residual summed onto the covered parent cells and
 //! its fluxes through the box's faces taken off the residual of the parent cells outside; the base
-//! level's correction is one V-cycle of the uniform multigrid ([`Poisson`]); back up, every level adds
-//! the linear interpolation of its parent's correction and is smoothed again with the parent
+//! level's correction is one V-cycle of the uniform multigrid ([`Poisson`]); back up, every level
+//! adds the linear interpolation of its parent's correction and is smoothed again with the parent
 //! correction behind its ghosts. The composite residual is measured after each cycle.
 
 use crate::boundary::{Boundaries, Side};
@@ -217,8 +217,9 @@ impl<const D: usize> CompositePoisson<D> {
     /// Solves `A x = (s − s̄) V` on the composite grid from the initial guess in `x` until the
     /// largest residual density `|s − s̄ − A x / V|` of a composite cell is at most `tol` (units of
     /// `s`); `s̄` is the volume mean of `s` over the composite cells with an open face (the part of
-    /// `s` the closed or periodic problem can hold), and cells with none keep their values. Arrays are per level, of each level's padded length; on return
-    /// the covered cells of `x` hold the mean of their children and every ghost is filled.
+    /// `s` the closed or periodic problem can hold). Cells with no open face keep their values
+    /// (a fixed body's inside). Arrays are per level, of each level's padded length; on return the
+    /// covered cells of `x` hold the mean of their children and every ghost is filled.
     pub fn solve(&mut self, x: &mut [Vec<f64>], s: &[Vec<f64>], tol: f64) -> SolveStats {
         let mean = self.composite_mean(s);
         let mut stats = SolveStats {

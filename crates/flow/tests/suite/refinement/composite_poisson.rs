@@ -357,5 +357,8 @@ fn a_body_closed_to_the_flow_inside_converges_about_as_fast_as_open_water() {
     println!(
         "per cycle: with the body {closed:.3} ({cycles} cycles), without {open:.3} ({open_cycles} cycles)"
     );
-    assert!(closed < 0.25, "{closed}");
+    assert!(
+        closed < 0.25 && closed <= 1.5 * open,
+        "{closed} against {open}"
+    );
 }
