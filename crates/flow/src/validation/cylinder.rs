@@ -8,6 +8,7 @@ use crate::boundary::{Boundaries, Inflow, Side};
 use crate::error::FlowError;
 use crate::forces::{ControlVolume, sum_elements, surface_elements};
 use crate::grid::Grid;
+use crate::refine::Hierarchy;
 use crate::simulation::{FlowSettings, Simulation};
 
 /// Coefficient samples `(t, c_D, c_L)`, one per step.
@@ -20,9 +21,49 @@ pub fn coefficients(
     t_end: f64,
     t_sample: f64,
 ) -> Result<(Simulation<2>, Series, Series), FlowError> {
+    let hierarchy = Hierarchy::new(box_grid(cells_per_diameter)?, &[])?;
+    coefficients_on(hierarchy, t_end, t_sample)
+}
+
+/// The finest box of the refined cylinder (D), before its padding: the control volume `[−1, 1]²`
+/// and 3 D of near wake behind the centre.
+pub const REFINED_REGION: ([f64; 2], [f64; 2]) = ([-1.0, -1.0], [3.0, 1.0]);
+
+/// [`coefficients`] on a base grid of a quarter of `cells_per_diameter` (a multiple of 4) with two
+/// refined levels, the finest holding [`REFINED_REGION`] with 8 of its cells to spare, the middle
+/// one 8 of its own cells around that.
+pub fn refined_coefficients(
+    cells_per_diameter: usize,
+    t_end: f64,
+    t_sample: f64,
+) -> Result<(Simulation<2>, Series, Series), FlowError> {
+    if cells_per_diameter < 8 || !cells_per_diameter.is_multiple_of(4) {
+        return Err(FlowError::invalid(
+            "--resolution",
+            "a multiple of 4 cells per diameter at the body, at least 8 (the base grid has a quarter of them)",
+            cells_per_diameter as f64,
+        ));
+    }
+    let (lo, hi) = REFINED_REGION;
+    let hierarchy = Hierarchy::around(box_grid(cells_per_diameter / 4)?, 2, lo, hi, 8)?;
+    coefficients_on(hierarchy, t_end, t_sample)
+}
+
+/// The box `[−16D, 24D] × [−12D, 12D]` at `cells_per_diameter`.
+fn box_grid(cells_per_diameter: usize) -> Result<Grid<2>, FlowError> {
     let h = 1.0 / cells_per_diameter as f64;
     let n = [40 * cells_per_diameter, 24 * cells_per_diameter];
-    let grid = Grid::new(n, h, [-16.0, -12.0])?;
+    Grid::new(n, h, [-16.0, -12.0])
+}
+
+/// The coefficient samples of the cylinder on `hierarchy` (its finest cells set the step; the
+/// control volume is clipped to the finest level).
+fn coefficients_on(
+    hierarchy: Hierarchy<2>,
+    t_end: f64,
+    t_sample: f64,
+) -> Result<(Simulation<2>, Series, Series), FlowError> {
+    let h = hierarchy.grid(hierarchy.levels() - 1).h;
     let bc = Boundaries {
         sides: [
             [
@@ -40,7 +81,7 @@ pub fn coefficients(
         radius: 0.5,
         motion: Translation::Fixed,
     });
-    let mut sim = Simulation::new(grid, bc, s, vec![body], false)?;
+    let mut sim = Simulation::refined(hierarchy, bc, s, vec![body], false)?;
     // Uniform stream with an antisymmetric kick in the near wake, to start shedding early.
     sim.set_velocity(|a, x| {
         let bump = (-((x[0] - 1.5).powi(2) + x[1].powi(2))).exp();
@@ -85,11 +126,26 @@ fn statistics(series: &[[f64; 3]]) -> (f64, f64, f64) {
 /// The `cylinder` case: St and mean c_D over t ∈ [60, 100] D/U, from the control-volume forces and
 /// from the surface-stress forces, each checked.
 pub fn report(cells_per_diameter: usize) -> Result<super::Report, FlowError> {
-    let (sim, volume, surface) = coefficients(cells_per_diameter, 100.0, 60.0)?;
+    let run = coefficients(cells_per_diameter, 100.0, 60.0)?;
+    report_on(run, "cylinder", cells_per_diameter)
+}
+
+/// [`report`] with two refined levels around the cylinder and its near wake
+/// ([`refined_coefficients`]; `cells_per_diameter` at the body).
+pub fn report_refined(cells_per_diameter: usize) -> Result<super::Report, FlowError> {
+    let run = refined_coefficients(cells_per_diameter, 100.0, 60.0)?;
+    report_on(run, "cylinder-refined", cells_per_diameter)
+}
+
+fn report_on(
+    (sim, volume, surface): (Simulation<2>, Series, Series),
+    case: &'static str,
+    cells_per_diameter: usize,
+) -> Result<super::Report, FlowError> {
     let (st, cd_mean, cl_amp) = statistics(&volume);
     let (st_s, cd_s, cl_s) = statistics(&surface);
     Ok(super::Report {
-        case: "cylinder",
+        case,
         resolution: cells_per_diameter,
         checks: vec![
             super::Check::new("st", st, 0.164, 0.167),
@@ -104,7 +160,7 @@ pub fn report(cells_per_diameter: usize) -> Result<super::Report, FlowError> {
                 (cd_s - cd_mean) / cd_mean,
             ),
             ("cl_amplitude_surface_stress".into(), cl_s),
-            ("cells".into(), sim.grid().cells() as f64),
+            ("cells".into(), sim.hierarchy().cells() as f64),
             ("steps".into(), sim.steps() as f64),
         ],
     })

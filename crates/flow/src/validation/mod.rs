@@ -102,7 +102,7 @@ impl Case {
     }
 }
 
-static CASES: [Case; 11] = [
+static CASES: [Case; 12] = [
     Case {
         name: "taylor-green",
         description: "2D Taylor–Green vortex, ν = 0.01, t = 1: L2 velocity error at n/4, n/2, n; observed order ≥ 1.9",
@@ -166,6 +166,14 @@ static CASES: [Case; 11] = [
         default_resolution: 16,
         min_resolution: 8,
         run: cylinder::report,
+    },
+    Case {
+        name: "cylinder-refined",
+        description: "cylinder on a base grid of a quarter of the resolution with two refined levels around the cylinder, the control volume and 3 D of near wake",
+        resolution: "cells per diameter at the body, a multiple of 4: base cells 4/N D",
+        default_resolution: 32,
+        min_resolution: 8,
+        run: cylinder::report_refined,
     },
     Case {
         name: "sphere-re100",
