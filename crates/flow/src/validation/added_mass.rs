@@ -6,31 +6,79 @@ use crate::boundary::{Boundaries, Side};
 use crate::error::FlowError;
 use crate::forces::{sum_elements, surface_elements};
 use crate::grid::Grid;
+use crate::refine::Hierarchy;
 use crate::simulation::{FlowSettings, Simulation};
+
+/// The force ratio of a run and its size.
+#[derive(Clone, Copy, Debug)]
+pub struct AddedMass {
+    /// Mean in-line force over `t ∈ [t_end/4, t_end]` divided by `ρπR²a`.
+    pub ratio: f64,
+    /// Cells of all levels.
+    pub cells: usize,
+    /// Steps taken.
+    pub steps: u64,
+}
 
 /// Mean in-line force over `t ∈ [t_end/4, t_end]` divided by `ρπR²a`, for a circle of radius 0.5
 /// with `cells_per_diameter` cells across, accelerating at a = 1 in a slip-walled box 32 R wide
-/// (ν = 1e-4, so viscous forces are small), and the number of samples averaged.
-pub fn force_ratio(cells_per_diameter: usize, t_end: f64) -> Result<f64, FlowError> {
-    let radius = 0.5;
-    let width = 32.0 * radius;
-    let h = 2.0 * radius / cells_per_diameter as f64;
-    let n = (width / h).round() as usize;
-    let grid = Grid::new([n, n], h, [-0.5 * width; 2])?;
+/// (ν = 1e-4, so viscous forces are small).
+pub fn force_ratio(cells_per_diameter: usize, t_end: f64) -> Result<AddedMass, FlowError> {
+    let hierarchy = Hierarchy::new(box_grid(cells_per_diameter)?, &[])?;
+    force_ratio_on(hierarchy, t_end)
+}
+
+/// [`force_ratio`] on a base grid of a quarter of `cells_per_diameter` (a multiple of 4) with two
+/// refined levels that hold the circle's whole path (it moves `t_end²/2`), the finest with 8 of its
+/// cells to spare, the middle one 8 of its own around that.
+pub fn refined_force_ratio(cells_per_diameter: usize, t_end: f64) -> Result<AddedMass, FlowError> {
+    if cells_per_diameter < 8 || !cells_per_diameter.is_multiple_of(4) {
+        return Err(FlowError::invalid(
+            "--resolution",
+            "a multiple of 4 cells per diameter at the body, at least 8 (the base grid has a quarter of them)",
+            cells_per_diameter as f64,
+        ));
+    }
+    let [x0, travel] = [START, 0.5 * t_end * t_end];
+    let (lo, hi) = ([x0 - RADIUS, -RADIUS], [x0 + travel + RADIUS, RADIUS]);
+    let hierarchy = Hierarchy::around(box_grid(cells_per_diameter / 4)?, 2, lo, hi, 8)?;
+    force_ratio_on(hierarchy, t_end)
+}
+
+/// The circle's radius.
+const RADIUS: f64 = 0.5;
+/// The box's width: 32 radii.
+const WIDTH: f64 = 32.0 * RADIUS;
+/// The circle's starting abscissa.
+const START: f64 = -0.25 * WIDTH;
+
+/// The square box at `cells_per_diameter`.
+fn box_grid(cells_per_diameter: usize) -> Result<Grid<2>, FlowError> {
+    let h = 2.0 * RADIUS / cells_per_diameter as f64;
+    let n = (WIDTH / h).round() as usize;
+    Grid::new([n, n], h, [-0.5 * WIDTH; 2])
+}
+
+/// The force ratio of the circle on `hierarchy` (its finest cells set the step).
+fn force_ratio_on(hierarchy: Hierarchy<2>, t_end: f64) -> Result<AddedMass, FlowError> {
+    let radius = RADIUS;
+    let h = hierarchy.grid(hierarchy.levels() - 1).h;
     let bc = Boundaries {
         sides: [[Side::Slip, Side::Slip], [Side::Slip, Side::Slip]],
     };
     let a = 1.0;
     let mut s = FlowSettings::new(1e-4, a * t_end, h);
-    s.dt_max = 0.25 * h / (a * t_end);
+    // 400 steps: the average is then a resolved one (with 0.25 h/(a t_end), the step before
+    // 2026-12-25, the run took 1-3 steps and its ratio was the impulsive start's).
+    s.dt_max = t_end / 400.0;
     let body: Box<dyn Body<2>> = Box::new(Ball {
-        centre: [-0.25 * width, 0.0],
+        centre: [START, 0.0],
         radius,
         motion: Translation::Accelerating {
             acceleration: [a, 0.0],
         },
     });
-    let mut sim = Simulation::new(grid, bc, s, vec![body], true)?;
+    let mut sim = Simulation::refined(hierarchy, bc, s, vec![body], true)?;
     let mut sum = 0.0;
     let mut weight = 0.0;
     while sim.time() < t_end - 1e-12 {
@@ -42,21 +90,45 @@ pub fn force_ratio(cells_per_diameter: usize, t_end: f64) -> Result<f64, FlowErr
         }
     }
     let ideal = -std::f64::consts::PI * radius * radius * a;
-    Ok(sum / weight / ideal)
+    Ok(AddedMass {
+        ratio: sum / weight / ideal,
+        cells: sim.hierarchy().cells(),
+        steps: sim.steps(),
+    })
 }
 
 /// The `added-mass` validation case: the force ratio within 5 % of one.
 pub fn report(cells_per_diameter: usize) -> Result<super::Report, FlowError> {
-    let ratio = force_ratio(cells_per_diameter, 0.1)?;
+    report_on(
+        force_ratio(cells_per_diameter, 0.1)?,
+        "added-mass",
+        cells_per_diameter,
+    )
+}
+
+/// [`report`] with two refined levels around the circle's path ([`refined_force_ratio`]).
+pub fn report_refined(cells_per_diameter: usize) -> Result<super::Report, FlowError> {
+    let run = refined_force_ratio(cells_per_diameter, 0.1)?;
+    report_on(run, "added-mass-refined", cells_per_diameter)
+}
+
+fn report_on(
+    run: AddedMass,
+    case: &'static str,
+    cells_per_diameter: usize,
+) -> Result<super::Report, FlowError> {
     Ok(super::Report {
-        case: "added-mass",
+        case,
         resolution: cells_per_diameter,
         checks: vec![super::Check::new(
             "force_over_rho_pi_r2_a",
-            ratio,
+            run.ratio,
             0.95,
             1.05,
         )],
-        extra: vec![],
+        extra: vec![
+            ("cells".into(), run.cells as f64),
+            ("steps".into(), run.steps as f64),
+        ],
     })
 }

@@ -102,7 +102,7 @@ impl Case {
     }
 }
 
-static CASES: [Case; 12] = [
+static CASES: [Case; 13] = [
     Case {
         name: "taylor-green",
         description: "2D Taylor–Green vortex, ν = 0.01, t = 1: L2 velocity error at n/4, n/2, n; observed order ≥ 1.9",
@@ -198,5 +198,13 @@ static CASES: [Case; 12] = [
         default_resolution: 32,
         min_resolution: 8,
         run: added_mass::report,
+    },
+    Case {
+        name: "added-mass-refined",
+        description: "added-mass on a base grid of a quarter of the resolution with two refined levels around the circle's path",
+        resolution: "cells per diameter at the body, a multiple of 4: base cells 4/N D",
+        default_resolution: 128,
+        min_resolution: 8,
+        run: added_mass::report_refined,
     },
 ];
