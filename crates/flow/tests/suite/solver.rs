@@ -173,9 +173,24 @@ fn taylor_green_3d_decays_at_the_stokes_rate() {
     assert!(report.pass(), "{report:?}");
 }
 
+/// The smeared interface widens the circle by about a cell, so the force exceeds the potential-flow
+/// added-mass force at first order in h: on refined levels around the circle the excess's decrements
+/// halve per halving of the finest cells, the refined grid gives the uniform grid of its finest cells,
+/// and at 128 cells per D the force is inside the 5 % band.
 #[test]
 fn accelerated_circle_feels_its_added_mass() {
-    let report = added_mass::report(32).unwrap();
+    let ratio = |n| added_mass::refined_force_ratio(n, 0.1).unwrap().ratio;
+    let [r32, r64] = [ratio(32), ratio(64)];
+    let report = added_mass::report_refined(128).unwrap();
+    let r128 = report.checks[0].value;
+    let uniform = added_mass::force_ratio(32, 0.1).unwrap().ratio;
+    println!("refined {r32:.4} {r64:.4} {r128:.4}, uniform at 32 per D {uniform:.4}");
+    assert!(
+        (r32 - uniform).abs() < 1e-3 * uniform,
+        "{r32} against {uniform}"
+    );
+    assert!(r64 < r32 && r128 < r64, "{r32} {r64} {r128}");
+    assert!(r64 - r128 < 0.6 * (r32 - r64), "{r32} {r64} {r128}");
     assert!(report.pass(), "{report:?}");
 }
 
