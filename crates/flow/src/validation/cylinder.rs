@@ -22,7 +22,7 @@ pub fn coefficients(
     t_sample: f64,
 ) -> Result<(Simulation<2>, Series, Series), FlowError> {
     let hierarchy = Hierarchy::new(box_grid(cells_per_diameter)?, &[])?;
-    coefficients_on(hierarchy, t_end, t_sample)
+    coefficients_on(hierarchy, None, t_end, t_sample)
 }
 
 /// The finest box of the refined cylinder (D), before its padding: the control volume `[−1, 1]²`
@@ -31,7 +31,7 @@ pub const REFINED_REGION: ([f64; 2], [f64; 2]) = ([-1.0, -1.0], [3.0, 1.0]);
 
 /// [`coefficients`] on a base grid of a quarter of `cells_per_diameter` (a multiple of 4) with two
 /// refined levels, the finest holding [`REFINED_REGION`] with 8 of its cells to spare, the middle
-/// one 8 of its own cells around that.
+/// one 8 of its own cells around that; the pressure solved to [`super::REFINED_TOLERANCE`].
 pub fn refined_coefficients(
     cells_per_diameter: usize,
     t_end: f64,
@@ -46,7 +46,7 @@ pub fn refined_coefficients(
     }
     let (lo, hi) = REFINED_REGION;
     let hierarchy = Hierarchy::around(box_grid(cells_per_diameter / 4)?, 2, lo, hi, 8)?;
-    coefficients_on(hierarchy, t_end, t_sample)
+    coefficients_on(hierarchy, Some(super::REFINED_TOLERANCE), t_end, t_sample)
 }
 
 /// The box `[−16D, 24D] × [−12D, 12D]` at `cells_per_diameter`.
@@ -56,10 +56,12 @@ fn box_grid(cells_per_diameter: usize) -> Result<Grid<2>, FlowError> {
     Grid::new(n, h, [-16.0, -12.0])
 }
 
-/// The coefficient samples of the cylinder on `hierarchy` (its finest cells set the step; the
-/// control volume is clipped to the finest level).
+/// The coefficient samples of the cylinder on `hierarchy` with the pressure solved to `tolerance`
+/// (`None`: the solver's default; the finest cells set the step; the control volume is clipped
+/// to the finest level).
 fn coefficients_on(
     hierarchy: Hierarchy<2>,
+    tolerance: Option<f64>,
     t_end: f64,
     t_sample: f64,
 ) -> Result<(Simulation<2>, Series, Series), FlowError> {
@@ -75,7 +77,8 @@ fn coefficients_on(
             [Side::Slip, Side::Slip],
         ],
     };
-    let s = FlowSettings::new(0.01, 1.0, h);
+    let mut s = FlowSettings::new(0.01, 1.0, h);
+    s.pressure_tolerance = tolerance.unwrap_or(s.pressure_tolerance);
     let body: Box<dyn Body<2>> = Box::new(Ball {
         centre: [0.0, 0.0],
         radius: 0.5,

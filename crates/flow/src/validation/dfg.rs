@@ -56,17 +56,13 @@ pub fn simulation_with(m: usize, um: f64, s: FlowSettings) -> Result<Simulation<
 /// The channel on base cells of `0.01/(m/4)` m with two refined levels, so `m` (a multiple of 4)
 /// refinements of 0.01 m at the body: the finest level holds the cylinder and the near wake to
 /// 2.5 D behind its centre (`[0.15, 0.45] × [0.15, 0.25]` m) with 8 of its cells to spare, the
-/// middle level 8 of its own cells around that. The pressure is solved to [`REFINED_TOLERANCE`].
+/// middle level 8 of its own cells around that. The pressure is solved to
+/// [`super::REFINED_TOLERANCE`].
 pub fn refined_simulation(m: usize, um: f64, cfl: f64) -> Result<Simulation<2>, FlowError> {
     let mut s = settings(m, um, cfl);
-    s.pressure_tolerance = REFINED_TOLERANCE;
+    s.pressure_tolerance = super::REFINED_TOLERANCE;
     refined_simulation_with(m, um, s)
 }
-
-/// Pressure tolerance of the refined channel (dimensionless divergence `max|∇·u| h/U`): at the
-/// solver's default 1e-4 the forces at m = 8 move with where the solves stop (2D-1: c_D ± 0.016
-/// over the last 0.1 s), at 1e-6 they are steady (± 0.0002) for the same time (docs/VALIDATION.md).
-pub const REFINED_TOLERANCE: f64 = 1e-6;
 
 /// [`refined_simulation`] with other `settings` (for example a tighter pressure tolerance).
 pub fn refined_simulation_with(

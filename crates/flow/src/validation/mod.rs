@@ -102,6 +102,12 @@ impl Case {
     }
 }
 
+/// Pressure tolerance of the refined validation cases (dimensionless divergence `max|∇·u| h/U`):
+/// at the solver's default 1e-4 their fine-level forces move with where the solves stop (DFG 2D-1
+/// at m = 8: c_D ± 0.016 over the last 0.1 s; the cylinder at 64 cells per D: a lift whose zero
+/// crossings no longer give the shedding frequency), at 1e-6 they are steady (docs/VALIDATION.md).
+pub const REFINED_TOLERANCE: f64 = 1e-6;
+
 static CASES: [Case; 13] = [
     Case {
         name: "taylor-green",
