@@ -68,8 +68,8 @@ fn force_ratio_on(hierarchy: Hierarchy<2>, t_end: f64) -> Result<AddedMass, Flow
     };
     let a = 1.0;
     let mut s = FlowSettings::new(1e-4, a * t_end, h);
-    // 400 steps: the average is then a resolved one (with 0.25 h/(a t_end), the step before
-    // 2026-12-25, the run took 1-3 steps and its ratio was the impulsive start's).
+    // 400 steps, so the average over t ∈ [t_end/4, t_end] is a resolved one: the convective limit
+    // alone (0.25 h/(a t_end)) leaves 1–3 steps and the ratio of an impulsive start.
     s.dt_max = t_end / 400.0;
     let body: Box<dyn Body<2>> = Box::new(Ball {
         centre: [START, 0.0],
