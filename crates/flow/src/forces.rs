@@ -159,19 +159,27 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
     let p = sim.pressure();
     let (rho, mu) = (s.density, s.nu * s.density);
     let dv = g.cell_volume();
-    // The band's cells with their distance and normal, in flat order whatever the number of
-    // threads, so every sum over the elements is too.
+    // The band's cells with their distance, surface weight and normal, in flat order whatever
+    // the number of threads, so every sum over the elements is too.
     let band = g.collect_planes(lo, hi, |i, idx| {
         let x = g.centre(idx);
         let (d, n) = body.distance_normal_within(x, t, eps, g.h);
-        (surface_delta(d, eps) != 0.0)
-            .then(|| (i, idx, d, n.unwrap_or_else(|| body.normal(x, t, g.h))))
+        let weight = surface_delta(d, eps);
+        (weight != 0.0).then(|| {
+            (
+                i,
+                idx,
+                d,
+                weight,
+                n.unwrap_or_else(|| body.normal(x, t, g.h)),
+            )
+        })
     });
     // A shape whose Hessian is its differenced normal takes it from the normals of the
     // neighbouring cells, each searched once (the band's own, then the missing ones).
     let from_normals = body.hessian_from_normals();
     let normals: HashMap<usize, [f64; D]> = if from_normals {
-        let mut known: HashMap<usize, [f64; D]> = band.iter().map(|e| (e.0, e.3)).collect();
+        let mut known: HashMap<usize, [f64; D]> = band.iter().map(|e| (e.0, e.4)).collect();
         let mut missing: Vec<usize> = band
             .iter()
             .flat_map(|e| (0..D).flat_map(move |b| [e.0 - g.stride[b], e.0 + g.stride[b]]))
@@ -189,7 +197,7 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
         HashMap::new()
     };
     band.into_par_iter()
-        .map(|(i, idx, d, n)| {
+        .map(|(i, idx, d, weight, n)| {
             let x = g.centre(idx);
             let hessian = if from_normals {
                 differenced_normals(g.h, |b, side| {
@@ -204,7 +212,7 @@ pub fn surface_elements<const D: usize>(sim: &Simulation<D>, k: usize) -> Vec<Su
                 body.distance_hessian(x, t, g.h)
             };
             let shape = across_normal(hessian, n);
-            let level_area = surface_delta(d, eps) * dv;
+            let level_area = weight * dv;
             let along = |s: f64| -> [f64; D] { std::array::from_fn(|c| x[c] + s * n[c]) };
             let edge = along(offset - d);
             let velocity = sim.body_velocity(k, edge);

@@ -32,16 +32,15 @@ pub fn force_ratio(cells_per_diameter: usize, t_end: f64) -> Result<AddedMass, F
 /// refined levels that hold the circle's whole path (it moves `t_end²/2`), the finest with 8 of its
 /// cells to spare, the middle one 8 of its own around that.
 pub fn refined_force_ratio(cells_per_diameter: usize, t_end: f64) -> Result<AddedMass, FlowError> {
-    if cells_per_diameter < 8 || !cells_per_diameter.is_multiple_of(4) {
-        return Err(FlowError::invalid(
-            "--resolution",
-            "a multiple of 4 cells per diameter at the body, at least 8 (the base grid has a quarter of them)",
-            cells_per_diameter as f64,
-        ));
-    }
-    let [x0, travel] = [START, 0.5 * t_end * t_end];
-    let (lo, hi) = ([x0 - RADIUS, -RADIUS], [x0 + travel + RADIUS, RADIUS]);
-    let hierarchy = Hierarchy::around(box_grid(cells_per_diameter / 4)?, 2, lo, hi, 8)?;
+    let travel = 0.5 * t_end * t_end;
+    let hierarchy = super::refined_around(
+        cells_per_diameter,
+        8,
+        super::REFINED_PER_DIAMETER,
+        box_grid,
+        [START - RADIUS, -RADIUS],
+        [START + travel + RADIUS, RADIUS],
+    )?;
     force_ratio_on(hierarchy, t_end)
 }
 
@@ -61,7 +60,6 @@ fn box_grid(cells_per_diameter: usize) -> Result<Grid<2>, FlowError> {
 
 /// The force ratio of the circle on `hierarchy` (its finest cells set the step).
 fn force_ratio_on(hierarchy: Hierarchy<2>, t_end: f64) -> Result<AddedMass, FlowError> {
-    let radius = RADIUS;
     let h = hierarchy.grid(hierarchy.levels() - 1).h;
     let bc = Boundaries {
         sides: [[Side::Slip, Side::Slip], [Side::Slip, Side::Slip]],
@@ -73,7 +71,7 @@ fn force_ratio_on(hierarchy: Hierarchy<2>, t_end: f64) -> Result<AddedMass, Flow
     s.dt_max = t_end / 400.0;
     let body: Box<dyn Body<2>> = Box::new(Ball {
         centre: [START, 0.0],
-        radius,
+        radius: RADIUS,
         motion: Translation::Accelerating {
             acceleration: [a, 0.0],
         },
@@ -89,7 +87,7 @@ fn force_ratio_on(hierarchy: Hierarchy<2>, t_end: f64) -> Result<AddedMass, Flow
             weight += dt;
         }
     }
-    let ideal = -std::f64::consts::PI * radius * radius * a;
+    let ideal = -std::f64::consts::PI * RADIUS * RADIUS * a;
     Ok(AddedMass {
         ratio: sum / weight / ideal,
         cells: sim.hierarchy().cells(),

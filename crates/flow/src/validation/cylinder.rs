@@ -37,15 +37,9 @@ pub fn refined_coefficients(
     t_end: f64,
     t_sample: f64,
 ) -> Result<(Simulation<2>, Series, Series), FlowError> {
-    if cells_per_diameter < 8 || !cells_per_diameter.is_multiple_of(4) {
-        return Err(FlowError::invalid(
-            "--resolution",
-            "a multiple of 4 cells per diameter at the body, at least 8 (the base grid has a quarter of them)",
-            cells_per_diameter as f64,
-        ));
-    }
     let (lo, hi) = REFINED_REGION;
-    let hierarchy = Hierarchy::around(box_grid(cells_per_diameter / 4)?, 2, lo, hi, 8)?;
+    let allowed = super::REFINED_PER_DIAMETER;
+    let hierarchy = super::refined_around(cells_per_diameter, 8, allowed, box_grid, lo, hi)?;
     coefficients_on(hierarchy, Some(super::REFINED_TOLERANCE), t_end, t_sample)
 }
 

@@ -70,14 +70,9 @@ pub fn refined_simulation_with(
     um: f64,
     s: FlowSettings,
 ) -> Result<Simulation<2>, FlowError> {
-    if m < 4 || !m.is_multiple_of(4) {
-        return Err(FlowError::invalid(
-            "--resolution",
-            "a multiple of 4 cells per 0.01 m at the body (the base grid has a quarter of them)",
-            m as f64,
-        ));
-    }
-    let hierarchy = Hierarchy::around(base_grid(m / 4)?, 2, [0.15, 0.15], [0.45, 0.25], 8)?;
+    let allowed =
+        "a multiple of 4 cells per 0.01 m at the body (the base grid has a quarter of them)";
+    let hierarchy = super::refined_around(m, 4, allowed, base_grid, [0.15, 0.15], [0.45, 0.25])?;
     simulation_on(hierarchy, um, s)
 }
 

@@ -108,6 +108,27 @@ impl Case {
 /// crossings no longer give the shedding frequency), at 1e-6 they are steady (docs/VALIDATION.md).
 pub const REFINED_TOLERANCE: f64 = 1e-6;
 
+/// What the refined cases measured in cells per diameter allow as `--resolution`.
+const REFINED_PER_DIAMETER: &str = "a multiple of 4 cells per diameter at the body, at least 8 (the base grid has a quarter of them)";
+
+/// The levels of a refined validation case at `at_body` cells per unit at the body: the base grid
+/// `base(at_body / 4)` with two refined levels around `[lo, hi]`, the finest holding it with 8 of
+/// its cells to spare, the middle one 8 of its own around that. `at_body` must be a multiple of 4
+/// and at least `least`; else the `--resolution` error says `allowed`.
+fn refined_around(
+    at_body: usize,
+    least: usize,
+    allowed: &str,
+    base: impl FnOnce(usize) -> Result<crate::grid::Grid<2>, FlowError>,
+    lo: [f64; 2],
+    hi: [f64; 2],
+) -> Result<crate::refine::Hierarchy<2>, FlowError> {
+    if at_body < least || !at_body.is_multiple_of(4) {
+        return Err(FlowError::invalid("--resolution", allowed, at_body as f64));
+    }
+    crate::refine::Hierarchy::around(base(at_body / 4)?, 2, lo, hi, 8)
+}
+
 static CASES: [Case; 13] = [
     Case {
         name: "taylor-green",
