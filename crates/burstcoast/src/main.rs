@@ -3,6 +3,7 @@
 
 mod bench_cmd;
 mod database_cmd;
+mod fish_mesh_cmd;
 mod gait_cmd;
 mod progress;
 mod run_cmd;
@@ -32,6 +33,8 @@ enum Command {
     Gait(gait_cmd::GaitArgs),
     /// Build, inspect, distribute and fit a database of our own burst, coast and tow simulations.
     Database(database_cmd::DatabaseArgs),
+    /// Write the built-in 3D fish's straight body as a closed STL surface (to start a fish of one's own from).
+    FishMesh(fish_mesh_cmd::FishMeshArgs),
     /// One self-contained HTML page of a database: contents, Fig. 4 panels, Fig. 5 fits, Figs. 6–7 gaits.
     Report(reports::page::ReportArgs),
 }
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => bench_cmd::run(args).map(|()| true),
         Command::Gait(args) => gait_cmd::run(args).map(|()| true),
         Command::Database(args) => database_cmd::run(args).map(|()| true),
+        Command::FishMesh(args) => fish_mesh_cmd::run(&args).map(|()| true),
         Command::Report(args) => reports::page::run(&args)
             .map(|said| print_said(&said))
             .map_err(Into::into),

@@ -5,6 +5,7 @@
 
 pub mod error;
 pub mod flow_case;
+pub mod mesh_file;
 pub mod sweep;
 pub mod swim_case;
 mod toml_text;

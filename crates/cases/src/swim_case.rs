@@ -12,6 +12,7 @@ use swimmer::{
 
 use crate::error::{CaseError, Result};
 use crate::flow_case::UnconvergedSpec;
+use crate::mesh_file::{file_sha256, read_mesh};
 use crate::toml_text::deserialize;
 
 /// A swimming case as written in TOML.
@@ -112,7 +113,7 @@ pub enum EstimateSpec {
 }
 
 /// `[fish]`.
-#[derive(Debug, Clone, Deserialize, Serialize)]
+#[derive(Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct FishSpec {
     /// Body length L, m.
@@ -123,6 +124,26 @@ pub struct FishSpec {
     /// `[fish.height]`: the vertical semi-axis of a 3D fish's elliptic sections (default: the
     /// CubismUP "stefan" height); a 2D fish has none.
     pub height: Option<HeightSpec>,
+    /// A 3D fish's straight body as a closed surface in an STL or OBJ file, in place of the
+    /// profiled body: +x from the snout to the tail, z up, scaled to `length` (docs/OUTPUTS.md,
+    /// "A fish of your own"). A relative path is taken from the case file's folder.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mesh: Option<std::path::PathBuf>,
+}
+
+/// Written as the derived form, with `mesh` only when there is one: the case hash is formed from it,
+/// and cases without a mesh keep the hash they had before meshes existed.
+impl std::fmt::Debug for FishSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut d = f.debug_struct("FishSpec");
+        d.field("length", &self.length)
+            .field("segments", &self.segments)
+            .field("height", &self.height);
+        if let Some(m) = &self.mesh {
+            d.field("mesh", m);
+        }
+        d.finish()
+    }
 }
 
 fn default_segments() -> usize {
@@ -386,12 +407,22 @@ impl SwimCase {
             what: "case",
             error,
         })?;
-        Self::parse(&text).map_err(|e| e.in_file(path))
+        Self::parse_in(&text, path.parent()).map_err(|e| e.in_file(path))
     }
 
-    /// Parses and validates case text.
+    /// Parses and validates case text (a relative `fish.mesh` is taken from the working folder).
     pub fn parse(text: &str) -> Result<Self> {
-        let case: SwimCase = deserialize(text)?;
+        Self::parse_in(text, None)
+    }
+
+    /// [`SwimCase::parse`] with a relative `fish.mesh` taken from `folder` (the case file's).
+    fn parse_in(text: &str, folder: Option<&Path>) -> Result<Self> {
+        let mut case: SwimCase = deserialize(text)?;
+        if let (Some(folder), Some(mesh)) = (folder, &mut case.fish.mesh)
+            && mesh.is_relative()
+        {
+            *mesh = folder.join(&*mesh);
+        }
         case.setup()?;
         case.check_run()?;
         Ok(case)
@@ -538,16 +569,25 @@ impl SwimCase {
                 if self.fish.height.is_some() {
                     return Err(only_3d("fish.height"));
                 }
+                if self.fish.mesh.is_some() {
+                    return Err(only_3d("fish.mesh"));
+                }
                 if w.half_depth.is_some() {
                     return Err(only_3d("window.half_depth"));
                 }
             }
             3 => {
-                let height = match &self.fish.height {
-                    Some(h) => h.height()?,
-                    None => Height::carangiform(),
+                shape = match (&self.fish.mesh, &self.fish.height) {
+                    (Some(_), Some(_)) => {
+                        return Err(CaseError::invalid(
+                            "fish.height",
+                            "a fish with a mesh takes its sections from the mesh; remove [fish.height] or fish.mesh",
+                        ));
+                    }
+                    (Some(file), None) => shape.with_mesh(&read_mesh(file)?)?,
+                    (None, Some(h)) => shape.with_height(h.height()?)?,
+                    (None, None) => shape.with_height(Height::carangiform())?,
                 };
-                shape = shape.with_height(height)?;
                 half_depth = w.half_depth.unwrap_or(DEFAULT_HALF_DEPTH);
             }
             d => {
@@ -605,11 +645,18 @@ impl SwimCase {
 
     /// SHA-256 (hex) of everything that determines the flow (not the output intervals), so a
     /// checkpoint is only resumed by the case that wrote it.
+    ///
+    /// A mesh enters by its file's bytes, not its path, so a case moved with its mesh keeps its hash.
     pub fn hash(&self) -> String {
+        let mut fish = self.fish.clone();
+        let mesh = fish.mesh.take().map(|path| file_sha256(&path));
         let mut physics = format!(
             "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
-            self.fish, self.kinematics, self.fluid, self.window, self.numerics, self.motion
+            fish, self.kinematics, self.fluid, self.window, self.numerics, self.motion
         );
+        if let Some(m) = mesh {
+            physics += &format!("|mesh {m}");
+        }
         // Only a gait case carries its gait, and only a 3D case its dimension.
         if let Some(g) = &self.gait {
             physics += &format!("|{g:?}");

@@ -13,12 +13,13 @@
 
 use crate::error::{SwimmerError, require};
 use crate::kinematics::{MidlinePoint, Undulation};
+use crate::mesh_body::{MeshBody, TriangleMesh};
 use crate::profile::{Height, Profile};
 use crate::quadrature::{gauss_chebyshev_second, gauss_legendre};
 use crate::section::{Foot, StraightBody};
 
 /// A fish: its width profile, its undulation and its size, with the midline resolution of its outline.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct FishShape {
     /// Half-width profile, body lengths.
     pub profile: Profile,
@@ -31,6 +32,9 @@ pub struct FishShape {
     /// Vertical semi-axis of the elliptic cross-sections, body lengths: `Some` for a 3D fish,
     /// `None` for the 2D fish (a slab of unit depth).
     pub height: Option<Height>,
+    /// A 3D fish's straight body as a closed triangle surface, in place of `profile` and `height`
+    /// ([`FishShape::with_mesh`]); `None` for the profiled bodies.
+    pub mesh: Option<std::sync::Arc<MeshBody>>,
 }
 
 /// Fewest midline intervals a fish accepts.
@@ -51,6 +55,7 @@ impl FishShape {
             length,
             segments,
             height: None,
+            mesh: None,
         };
         shape.validate()?;
         Ok(shape)
@@ -66,9 +71,43 @@ impl FishShape {
         Ok(shape)
     }
 
-    /// 2 for the slab, 3 for a shape with a height.
+    /// The 3D shape of this one whose straight body is the closed surface `mesh` (any units: it is
+    /// scaled to the body length; see [`crate::mesh_body`]), bent by the same midline kinematics.
+    pub fn with_mesh(self, mesh: &TriangleMesh) -> Result<Self, SwimmerError> {
+        let body = MeshBody::new(mesh, self.length, self.segments)?;
+        let shape = Self {
+            height: None,
+            mesh: Some(std::sync::Arc::new(body)),
+            ..self
+        };
+        shape.validate()?;
+        Ok(shape)
+    }
+
+    /// 2 for the slab, 3 for a shape with a height or a mesh.
     pub fn dimension(&self) -> usize {
-        if self.height.is_some() { 3 } else { 2 }
+        if self.height.is_some() || self.mesh.is_some() {
+            3
+        } else {
+            2
+        }
+    }
+
+    /// Largest half-width of the body, body lengths: the profile's, or the mesh's.
+    pub fn max_half_width(&self) -> f64 {
+        match &self.mesh {
+            Some(m) => m.max_half_width() / self.length,
+            None => self.profile.max_half_width(),
+        }
+    }
+
+    /// Surface area of the straight 3D body, m² (the slender-body ∫ perimeter ds of the elliptic
+    /// sections, the triangles' area of a mesh); `None` in 2D.
+    pub fn wetted_area(&self) -> Option<f64> {
+        match &self.mesh {
+            Some(m) => Some(m.wetted_area()),
+            None => self.straight_body().map(|b| b.wetted_area()),
+        }
     }
 
     /// The straight 3D body of this shape, `None` in 2D.
@@ -82,7 +121,10 @@ impl FishShape {
 
     /// Largest vertical semi-axis over the body, fin included, body lengths (0 in 2D).
     pub fn max_half_height(&self) -> f64 {
-        self.height.map_or(0.0, |h| h.tallest())
+        match &self.mesh {
+            Some(m) => m.max_half_height() / self.length,
+            None => self.height.map_or(0.0, |h| h.tallest()),
+        }
     }
 
     /// Checks every field (see [`FishShape::new`]).
@@ -101,6 +143,20 @@ impl FishShape {
             "at least 16 midline intervals",
             self.segments as f64,
         )?;
+        if let Some(m) = &self.mesh {
+            require(
+                self.height.is_none(),
+                "fish.height",
+                "no height for a meshed fish (its sections are the mesh's)",
+                f64::NAN,
+            )?;
+            require(
+                m.length() == self.length && m.sections().len() == self.segments + 1,
+                "fish.mesh",
+                "a mesh body built for this fish's length and segments",
+                m.length(),
+            )?;
+        }
         match &self.height {
             Some(h) => h.validate(),
             None => Ok(()),
@@ -158,6 +214,8 @@ pub struct Deformation {
     midline: Vec<MidlinePoint>,
     half_widths: Vec<f64>,
     half_heights: Vec<f64>,
+    /// The meshed body whose sections' chord rules replace the elliptic quadrature across the width.
+    mesh: Option<std::sync::Arc<MeshBody>>,
     outline: Vec<[f64; 2]>,
     measure: f64,
     centroid_from_snout: [f64; 2],
@@ -184,20 +242,31 @@ impl Deformation {
                 ..*p
             })
             .collect();
-        let half_widths: Vec<f64> = midline
-            .iter()
-            .map(|p| l * shape.profile.half_width(p.s))
-            .collect();
-        let half_heights: Vec<f64> = match shape.height {
-            Some(h) => midline.iter().map(|p| l * h.half_height(p.s)).collect(),
-            None => Vec::new(),
+        let (half_widths, half_heights): (Vec<f64>, Vec<f64>) = match &shape.mesh {
+            Some(m) => m
+                .sections()
+                .iter()
+                .map(|s| (s.half_width, s.half_height))
+                .unzip(),
+            None => (
+                midline
+                    .iter()
+                    .map(|p| l * shape.profile.half_width(p.s))
+                    .collect(),
+                match shape.height {
+                    Some(h) => midline.iter().map(|p| l * h.half_height(p.s)).collect(),
+                    None => Vec::new(),
+                },
+            ),
         };
+        let chords = shape.mesh.clone();
         let mut d = Self {
             time: t,
             length: l,
             midline,
             half_widths,
             half_heights,
+            mesh: chords,
             outline: Vec::new(),
             measure: 0.0,
             centroid_from_snout: [0.0; 2],
@@ -315,41 +384,68 @@ impl Deformation {
     /// 3D Gauss–Chebyshev's of the second kind times the chord height 2h sqrt(1 − (n/w)²). Both sets
     /// of weights sum to [`Deformation::measure`] exactly; with `across ≥ 2` the integrals of mass,
     /// momentum, first and second moments and kinetic energy are exact in n.
+    ///
+    /// A meshed body ([`FishShape::with_mesh`]) uses its sections' chord rules instead, whatever
+    /// `across`: at each node [`crate::mesh_body::CHORDS`] Gauss–Chebyshev stations across the width,
+    /// each weighted by the body's vertical chord there (constant in time like the elliptic rule's,
+    /// and exact for elliptic sections).
     pub fn material_points(&self, across: usize) -> Vec<MaterialPoint> {
+        if let Some(mesh) = &self.mesh {
+            return self.points_at(|k| {
+                mesh.sections().get(k).map_or_else(Vec::new, |sec| {
+                    sec.chords
+                        .iter()
+                        .filter(|c| c.1 > 0.0)
+                        .map(|&(off, area)| (off, [area, 1.0, 1.0]))
+                        .collect()
+                })
+            });
+        }
         let solid = !self.half_heights.is_empty();
         let rule = if solid {
             gauss_chebyshev_second(across.max(1))
         } else {
             gauss_legendre(across.max(1))
         };
-        let n = self.midline.len().saturating_sub(1).max(1);
-        let ds = self.length / n as f64;
-        let mut points = Vec::with_capacity(self.midline.len() * rule.len());
-        for (k, (p, &w)) in self.midline.iter().zip(&self.half_widths).enumerate() {
+        self.points_at(|k| {
+            let w = self.half_widths[k];
             if w <= 0.0 {
-                continue;
+                return Vec::new();
             }
-            let trap = if k == 0 || k == n { 0.5 * ds } else { ds };
             let chord = if solid {
                 2.0 * self.half_heights[k]
             } else {
                 1.0
             };
+            rule.iter()
+                .map(|&(xi, wi)| (w * xi, [w, wi, chord]))
+                .collect()
+        })
+    }
+
+    /// The material points of the stations `across(k)` of every midline node k: each an offset n (m)
+    /// and three factors whose product is its rest measure per unit arc length (m in 2D, m² in 3D),
+    /// weighted by the trapezoid rule along the midline.
+    fn points_at(&self, across: impl Fn(usize) -> Vec<(f64, [f64; 3])>) -> Vec<MaterialPoint> {
+        let n = self.midline.len().saturating_sub(1).max(1);
+        let ds = self.length / n as f64;
+        let mut points = Vec::new();
+        for (k, p) in self.midline.iter().enumerate() {
+            let trap = if k == 0 || k == n { 0.5 * ds } else { ds };
             let (tn, nn) = (p.tangent, p.normal());
             let (om, al) = (p.angular_velocity, p.angular_acceleration);
-            for &(xi, wi) in &rule {
-                let off = w * xi;
-                // Ṅ = −θ̇ T, N̈ = −θ̈ T − θ̇² N.
-                let nd = tn.map(|v| -om * v);
-                let ndd = [-al * tn[0] - om * om * nn[0], -al * tn[1] - om * om * nn[1]];
+            // Ṅ = −θ̇ T, N̈ = −θ̈ T − θ̇² N.
+            let nd = tn.map(|v| -om * v);
+            let ndd = [-al * tn[0] - om * om * nn[0], -al * tn[1] - om * om * nn[1]];
+            for (off, [a, b, c]) in across(k) {
                 points.push(MaterialPoint {
                     s: p.s,
                     n: off,
                     position: axpy(p.position, off, nn),
                     velocity: axpy(p.velocity, off, nd),
                     acceleration: axpy(p.acceleration, off, ndd),
-                    measure: trap * w * wi * chord * (1.0 - off * p.curvature),
-                    rest_measure: trap * w * wi * chord,
+                    measure: trap * a * b * c * (1.0 - off * p.curvature),
+                    rest_measure: trap * a * b * c,
                 });
             }
         }
@@ -433,7 +529,61 @@ pub struct Fish {
     /// the outline, so a search for the nearest outline point may stop at it.
     reach: f64,
     /// The straight 3D body (`None` in 2D).
-    straight: Option<StraightBody>,
+    straight: Option<Straight>,
+}
+
+/// The straight 3D body a fish bends: elliptic sections, or a closed triangle surface.
+#[derive(Clone, Debug)]
+enum Straight {
+    Sections(StraightBody),
+    Mesh(std::sync::Arc<MeshBody>),
+}
+
+impl Straight {
+    /// The straight body of `shape`, `None` in 2D.
+    fn of(shape: &FishShape) -> Option<Self> {
+        match &shape.mesh {
+            Some(m) => Some(Self::Mesh(m.clone())),
+            None => shape.straight_body().map(Self::Sections),
+        }
+    }
+
+    /// Signed distance (m) of (s, n, z) (m), exact below `r` ([`StraightBody::distance`],
+    /// [`MeshBody::distance_within`]).
+    fn distance(&self, s: f64, n: f64, z: f64, r: f64) -> f64 {
+        match self {
+            Self::Sections(b) => b.distance(s, n, z, r),
+            Self::Mesh(m) => m.distance_within(s, n, z, r).0,
+        }
+    }
+
+    /// The distance and, where a search found it, the nearest surface point
+    /// ([`StraightBody::distance_and_foot`], [`MeshBody::distance_within`]).
+    fn distance_and_foot(&self, s: f64, n: f64, z: f64, r: f64) -> (f64, Option<Foot>) {
+        match self {
+            Self::Sections(b) => b.distance_and_foot(s, n, z, r),
+            Self::Mesh(m) => {
+                let (d, hit) = m.distance_within(s, n, z, r);
+                (d, hit.map(|h| h.0))
+            }
+        }
+    }
+
+    /// The nearest surface point of (s, n, z) (m), searched without a limit.
+    fn nearest(&self, s: f64, n: f64, z: f64) -> Foot {
+        match self {
+            Self::Sections(b) => b.nearest(s, n, z, f64::INFINITY),
+            Self::Mesh(m) => m.nearest(s, n, z).0,
+        }
+    }
+
+    /// The outward unit normal (s, n, z components) of the surface at its point `foot`.
+    fn surface_normal(&self, foot: &Foot) -> [f64; 3] {
+        match self {
+            Self::Sections(b) => b.surface_normal(foot.s, foot.n, foot.z),
+            Self::Mesh(m) => m.nearest(foot.s, foot.n, foot.z).1,
+        }
+    }
 }
 
 /// Where a horizontal point lies relative to the lab midline (m), with the frame there.
@@ -497,8 +647,8 @@ impl Fish {
                 angular_velocity: p.angular_velocity,
             })
             .collect();
-        let reach = 2.0 * shape.length * shape.profile.max_half_width();
-        let straight = shape.straight_body();
+        let reach = 2.0 * shape.length * shape.max_half_width();
+        let straight = Straight::of(shape);
         let bounds = poly.iter().fold(
             ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
             |(lo, hi), q| {
@@ -509,7 +659,7 @@ impl Fish {
             },
         );
         Self {
-            shape: *shape,
+            shape: shape.clone(),
             pose,
             time: t,
             deformation,
@@ -603,7 +753,7 @@ impl Fish {
             * self
                 .shape
                 .max_half_height()
-                .max(self.shape.profile.max_half_width());
+                .max(self.shape.max_half_width());
         let near = self.midline.nearest_within(xy, reach * reach);
         if near.dist2 >= reach * reach {
             return Err(reach);
@@ -633,7 +783,7 @@ impl Fish {
             return [n[0], n[1], 0.0];
         };
         let c = self.midline_coordinates(xy, self.midline.nearest(xy));
-        let foot = body.nearest(c.s, c.n, x[2], f64::INFINITY);
+        let foot = body.nearest(c.s, c.n, x[2]);
         self.normal_from_foot(body, &c, x[2], foot)
     }
 
@@ -641,7 +791,7 @@ impl Fish {
     /// surface point of the straight body is `foot`.
     fn normal_from_foot(
         &self,
-        body: &StraightBody,
+        body: &Straight,
         c: &MidlineCoordinates,
         z: f64,
         foot: Foot,
@@ -649,7 +799,7 @@ impl Fish {
         let local = if foot.distance.abs() > 1e-9 * self.shape.length {
             [c.s - foot.s, c.n - foot.n, z - foot.z].map(|v| v / foot.distance)
         } else {
-            body.surface_normal(foot.s, foot.n, foot.z)
+            body.surface_normal(&foot)
         };
         let horizontal = axpy(c.tangent.map(|v| v * local[0]), local[1], c.normal);
         let m = (dot(horizontal, horizontal) + local[2] * local[2]).sqrt();

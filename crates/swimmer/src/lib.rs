@@ -9,6 +9,7 @@ pub mod filter;
 pub mod fish;
 pub mod glide;
 pub mod kinematics;
+pub mod mesh_body;
 pub mod profile;
 mod quadrature;
 pub mod section;

@@ -37,6 +37,15 @@ pub struct Foot {
 }
 
 impl StraightBody {
+    /// The built-in body of length `length` (m): the carangiform width and the stefan height.
+    pub fn carangiform(length: f64) -> Self {
+        Self {
+            profile: Profile::carangiform(),
+            height: Height::carangiform(),
+            length,
+        }
+    }
+
     /// Lateral semi-axis w(s), m, at arc length `s` (m).
     pub fn half_width(&self, s: f64) -> f64 {
         self.length * self.profile.half_width(s / self.length)
@@ -388,11 +397,7 @@ mod tests {
     }
 
     fn body() -> StraightBody {
-        StraightBody {
-            profile: Profile::carangiform(),
-            height: Height::carangiform(),
-            length: 1.0,
-        }
+        StraightBody::carangiform(1.0)
     }
 
     /// The stefan body with a caudal fin from 0.8 L, 0.2 L tall at the tail.

@@ -123,7 +123,7 @@ impl Series {
             mass,
             glide,
             stop,
-            shape: setup.shape,
+            shape: setup.shape.clone(),
         })
     }
 

@@ -130,7 +130,7 @@ pub enum Motion {
 }
 
 /// Everything a swimming run needs.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct SwimSetup {
     /// The fish: profile, undulation (with its burst envelope), length, outline resolution.
     pub shape: FishShape,
@@ -195,9 +195,15 @@ impl SwimSetup {
             ),
             w.half_height,
         )?;
-        let thickness = match self.shape.height {
-            Some(h) => 2.0 * self.shape.profile.max_half_width().min(h.max_half_height),
-            None => 2.0 * self.shape.profile.max_half_width(),
+        let thickness = match (self.shape.height, &self.shape.mesh) {
+            (Some(h), _) => 2.0 * self.shape.profile.max_half_width().min(h.max_half_height),
+            (None, Some(_)) => {
+                2.0 * self
+                    .shape
+                    .max_half_width()
+                    .min(self.shape.max_half_height())
+            }
+            (None, None) => 2.0 * self.shape.profile.max_half_width(),
         };
         if let Some(r) = w.refinement {
             require(
@@ -231,7 +237,7 @@ impl SwimSetup {
             ),
             w.cells_per_length as f64,
         )?;
-        if self.shape.height.is_some() {
+        if self.shape.dimension() == 3 {
             let least = self.shape.max_half_height() + MIN_CLEARANCE_3D;
             require(
                 w.half_depth.is_finite() && w.half_depth >= least,
@@ -283,7 +289,7 @@ impl SwimSetup {
     /// peak-to-peak excursion and the largest half-width (the tail amplitude is solved for, so
     /// a run keeps this).
     fn sway(&self) -> f64 {
-        0.5 * self.shape.undulation.tail_amplitude() + self.shape.profile.max_half_width()
+        0.5 * self.shape.undulation.tail_amplitude() + self.shape.max_half_width()
     }
 
     /// The levels on `base`: the refined boxes around the fish at `pose` (its centroid `centroid` m
@@ -551,8 +557,8 @@ where
         let deformation = fish.deformation().clone();
         let wetted = setup
             .shape
-            .straight_body()
-            .map_or_else(|| perimeter(deformation.outline()), |b| b.wetted_area());
+            .wetted_area()
+            .unwrap_or_else(|| perimeter(deformation.outline()));
         let mut sim = Simulation::refined(hierarchy, bc, settings, vec![Box::new(fish)], true)?;
         let free = matches!(setup.motion, Motion::Free);
         let mut frame_velocity = 0.0;

@@ -1,7 +1,7 @@
 //! `burstcoast run` on 3D swimming cases (`dimension = 3`): the start of a bout (the fish moves
 //! forward, held level by forces that stay small against its thrust), its outputs in 3D units, a
-//! killed run resumed to the same series, a tow sweep's glide curve in newtons, and 3D-only input
-//! refused by name.
+//! killed run resumed to the same series, a tow sweep's glide curve in newtons, 3D-only input
+//! refused by name, and a fish read from an STL surface.
 
 use crate::common;
 
@@ -211,4 +211,95 @@ fn a_3d_tow_sweep_writes_its_glide_curve_in_newtons() {
         "drag must rise and C_D fall with speed: {drag:?} {cd:?}"
     );
     assert!(out.join("glide_fit.json").is_file());
+}
+
+/// Writes the built-in fish as an STL surface of `rings` × `around` points into `dir/name`.
+fn fish_mesh(dir: &std::path::Path, name: &str, rings: &str, around: &str) -> std::path::PathBuf {
+    let path = dir.join(name);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_burstcoast"))
+        .args([
+            "fish-mesh",
+            "--out",
+            path.to_str().unwrap(),
+            "--rings",
+            rings,
+            "--around",
+            around,
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    path
+}
+
+#[test]
+fn a_fish_read_from_an_stl_surface_swims_as_the_profiled_fish_it_was_made_from() {
+    let dir = scratch("swim-3d-mesh");
+    fish_mesh(&dir, "fish.stl", "100", "32");
+    // 52 cells per length: the inscribed mesh is a little thinner than 4 cells at 50.
+    let base = BOUT_3D.replace("cells_per_length = 50", "cells_per_length = 52");
+    let meshed = base.replace("segments = 64", "segments = 64\nmesh = \"fish.stl\"");
+    let (plain_out, mesh_out) = (dir.join("plain"), dir.join("meshed"));
+    run_ok(&write_case(&dir, &base), &plain_out, &[]);
+    run_ok(&write_case(&dir, &meshed), &mesh_out, &[]);
+    let summary = |out: &std::path::Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    };
+    let (a, b) = (summary(&plain_out), summary(&mesh_out));
+    let mass = b["mass_kg"].as_f64().unwrap() / a["mass_kg"].as_f64().unwrap();
+    // The mesh's sections are inscribed polygons of 32 sides: (π/32)²/2 ≈ 0.5 % thinner.
+    assert!(mass < 1.0 && mass > 0.99, "mass ratio {mass}");
+    let speed = |out: &std::path::Path| {
+        let text = std::fs::read_to_string(out.join("samples.csv")).unwrap();
+        *column(&text, "speed_m_s").last().unwrap()
+    };
+    let (ua, ub) = (speed(&plain_out), speed(&mesh_out));
+    // A body 0.5 % thinner and lighter swims within a few per cent of the same speed.
+    assert!(
+        ua > 0.0 && ((ub - ua) / ua).abs() < 0.03,
+        "{ub} vs {ua} m/s"
+    );
+}
+
+#[test]
+fn bad_meshes_and_a_mesh_beside_a_height_or_in_2d_are_refused_by_name() {
+    let dir = scratch("swim-3d-mesh-errors");
+    let stl = fish_mesh(&dir, "fish.stl", "40", "16");
+    // The same surface with its last facet dropped: open.
+    let mut bytes = std::fs::read(&stl).unwrap();
+    let count = u32::from_le_bytes(bytes[80..84].try_into().unwrap()) - 1;
+    bytes[80..84].copy_from_slice(&count.to_le_bytes());
+    bytes.truncate(84 + 50 * count as usize);
+    std::fs::write(dir.join("open.stl"), bytes).unwrap();
+    let base = BOUT_3D.replace("cells_per_length = 50", "cells_per_length = 80");
+    let edits = [
+        (
+            "segments = 64",
+            "segments = 64\nmesh = \"open.stl\"",
+            "fish.mesh",
+        ),
+        (
+            "segments = 64",
+            "segments = 64\nmesh = \"none.stl\"",
+            "fish.mesh",
+        ),
+        (
+            "segments = 64",
+            "segments = 64\nmesh = \"fish.ply\"",
+            "fish.mesh",
+        ),
+        (
+            "segments = 64",
+            "segments = 64\nmesh = \"fish.stl\"\n[fish.height]\nmax_half_height = 0.05",
+            "fish.height",
+        ),
+    ];
+    assert_refused(&dir, &base, &edits);
+    let two_d = base
+        .replace("dimension = 3\n", "")
+        .replace("half_depth = 0.2\n", "")
+        .replace("segments = 64", "segments = 64\nmesh = \"fish.stl\"");
+    let case = write_case(&dir, &two_d);
+    let msg = common::run_err(&case, &dir.join("out"), &[]);
+    assert!(msg.contains("fish.mesh"), "{msg}");
 }

@@ -47,16 +47,7 @@ fn the_volume_is_the_straight_bodys_and_does_not_change_as_it_bends() {
         let pts = d.material_points(3);
         let mass: f64 = pts.iter().map(|m| m.rest_measure).sum();
         assert!((mass - v0).abs() <= 1e-13 * v0);
-        let net = pts.iter().fold([0.0; 2], |a, m| {
-            [
-                a[0] + m.rest_measure * m.velocity[0],
-                a[1] + m.rest_measure * m.velocity[1],
-            ]
-        });
-        let scale: f64 = pts
-            .iter()
-            .map(|m| m.rest_measure * m.velocity[0].hypot(m.velocity[1]))
-            .sum();
+        let (net, scale) = crate::deformation_momentum(&pts);
         assert!(
             net[0].hypot(net[1]) <= 1e-13 * scale,
             "net momentum {net:?}"

@@ -61,10 +61,10 @@ where
 /// solver's default first step, CFL 0.5 at the velocity scale, and diverged on two refined levels).
 #[test]
 fn a_tow_starts_with_a_step_inside_its_cfl_limit() {
-    let mut setup = *swimmer::<2>().setup();
+    let mut setup = swimmer::<2>().setup().clone();
     let speed = 0.08;
     setup.motion = Motion::Tow { speed };
-    let s = Swimmer::<2>::new(setup).unwrap();
+    let s = Swimmer::<2>::new(setup.clone()).unwrap();
     let h = LENGTH / setup.window.finest_cells_per_length() as f64;
     let limit = setup.numerics.cfl * h / speed;
     let dt = s.simulation().next_step();
@@ -76,7 +76,7 @@ fn a_tow_starts_with_a_step_inside_its_cfl_limit() {
 /// planes y = 0 and z = 0 on cell faces, a whole number of cells on each side.
 #[test]
 fn a_window_of_fractional_half_extents_stays_symmetric_about_the_fish() {
-    let mut setup = *swimmer::<3>().setup();
+    let mut setup = swimmer::<3>().setup().clone();
     setup.window.half_height = 0.55;
     setup.window.half_depth = 0.35;
     let s = Swimmer::<3>::new(setup).unwrap();
