@@ -8,6 +8,7 @@ use sha2::{Digest, Sha256};
 use std::path::Path;
 
 use crate::error::{CaseError, Result};
+use crate::mesh_file::file_sha256;
 use crate::swim_case::{
     FishSpec, FluidSpec, GaitSpec, KinematicsSpec, MotionSpec, NumericsSpec, RunSpec, SwimCase,
     SwimRefinementSpec, WindowSpec,
@@ -213,17 +214,39 @@ impl Entry {
 impl Sweep {
     /// Reads and validates a sweep file; errors are one line naming the field.
     pub fn load(path: &Path) -> Result<Self> {
+        Ok(Self::read(path)?.0)
+    }
+
+    /// [`Sweep::load`], also returning the file's text (a database folder keeps it as it was written).
+    pub fn read(path: &Path) -> Result<(Self, String)> {
         let text = std::fs::read_to_string(path).map_err(|error| CaseError::Read {
             path: path.to_path_buf(),
             what: "sweep",
             error,
         })?;
-        Self::parse(&text).map_err(|e| e.in_file(path))
+        let sweep = Self::parse_in(&text, path.parent()).map_err(|e| e.in_file(path))?;
+        Ok((sweep, text))
     }
 
-    /// Parses and validates sweep text: every entry's case must be a valid swimming case.
+    /// Parses and validates sweep text: every entry's case must be a valid swimming case. A relative
+    /// `fish.mesh` is taken from the working folder.
     pub fn parse(text: &str) -> Result<Self> {
-        let sweep: Sweep = deserialize(text)?;
+        Self::parse_in(text, None)
+    }
+
+    /// [`Sweep::parse`] with a relative `fish.mesh` taken from `folder` (the sweep file's), made
+    /// absolute so that the entries' and gaits' cases written elsewhere still find it.
+    fn parse_in(text: &str, folder: Option<&Path>) -> Result<Self> {
+        let mut sweep: Sweep = deserialize(text)?;
+        if let Some(mesh) = &mut sweep.fish.mesh {
+            let joined = folder.map_or_else(|| mesh.clone(), |f| f.join(&*mesh));
+            *mesh = std::path::absolute(&joined).map_err(|e| {
+                CaseError::invalid(
+                    "fish.mesh",
+                    format!("{}: cannot resolve the path: {e}", joined.display()),
+                )
+            })?;
+        }
         sweep.check()?;
         Ok(sweep)
     }
@@ -452,11 +475,16 @@ impl Sweep {
         case
     }
 
-    /// SHA-256 (hex) of the sweep's content (not its formatting or comments): a database folder is only
-    /// continued, or merged, by the sweep that started it.
+    /// SHA-256 (hex) of the sweep's content (not its formatting or comments; a mesh by its file's bytes,
+    /// not its path): a database folder is only continued, or merged, by the sweep that started it.
     pub fn hash(&self) -> Result<String> {
-        let canonical =
-            toml::to_string(self).map_err(|e| CaseError::invalid("sweep", e.to_string()))?;
+        let mut plain = self.clone();
+        let mesh = plain.fish.mesh.take().map(|path| file_sha256(&path));
+        let mut canonical =
+            toml::to_string(&plain).map_err(|e| CaseError::invalid("sweep", e.to_string()))?;
+        if let Some(m) = mesh {
+            canonical += &format!("|mesh {m}");
+        }
         let d = Sha256::digest(canonical.as_bytes());
         Ok(d.iter().map(|b| format!("{b:02x}")).collect())
     }

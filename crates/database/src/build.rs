@@ -10,8 +10,9 @@ use std::time::Instant;
 use crate::error::{DatabaseError, IoContext as _, Result};
 use crate::layout::{
     CASES, Done, RunningMark, SWEEP_FILE, State, coast_case, entry_dir, host, mark_is_live,
-    sha256_file, state,
+    sha256_file, state, stored_case, write_done, write_sweep_copy,
 };
+use crate::series::{complete, write_series};
 use cases::sweep::{Entry, Sweep};
 use cases::swim_case::SwimCase;
 use render::write_atomic;
@@ -73,7 +74,7 @@ fn prepare(dir: &Path, sweep: &Sweep, text: &str) -> Result<()> {
     }
     std::fs::create_dir_all(dir.join(CASES))
         .context(|| format!("cannot create {}", dir.display()))?;
-    Ok(write_atomic(&copy, text.as_bytes())?)
+    write_sweep_copy(dir, sweep, text)
 }
 
 /// Shared state of one build.
@@ -114,8 +115,14 @@ impl<'b> Build<'b> {
     fn run_entry(&'b self, entry: Entry, case: &SwimCase) -> Result<bool> {
         let name = entry.name();
         let dir = entry_dir(self.dir, entry);
-        match state(&dir, Some(&case.hash())) {
-            State::Done(_) => return Ok(true),
+        let mut current = state(&dir, Some(&case.hash()));
+        if let State::Done(_) = current {
+            if complete(&dir, entry, self.sweep)? {
+                return Ok(true);
+            }
+            current = State::Corrupt("no series.csv and no samples.csv to derive it from".into());
+        }
+        match current {
             State::Running(who) => {
                 self.log(&format!("{name}: skipped, being run by {who}"));
                 return Ok(false);
@@ -140,8 +147,8 @@ impl<'b> Build<'b> {
         };
         let _running = Running::start(self);
         let _ = std::fs::remove_file(dir.join("failed.txt"));
-        let text =
-            toml::to_string(case).map_err(|e| DatabaseError::Data(format!("entry {name}: {e}")))?;
+        let text = toml::to_string(&stored_case(self.sweep, case))
+            .map_err(|e| DatabaseError::Data(format!("entry {name}: {e}")))?;
         write_atomic(
             &case_file,
             format!(
@@ -169,12 +176,11 @@ impl<'b> Build<'b> {
                     case_hash: case.hash(),
                     summary_sha256: sha256_file(&dir.join("summary.json"))?,
                     samples_sha256: sha256_file(&dir.join("samples.csv"))?,
+                    series_sha256: write_series(&dir, entry, self.sweep)?,
                     wall_s: started.elapsed().as_secs_f64(),
                     version: env!("CARGO_PKG_VERSION").into(),
                 };
-                let record = serde_json::to_string_pretty(&done)
-                    .map_err(|e| DatabaseError::Data(format!("done.json: {e}")))?;
-                write_atomic(&dir.join("done.json"), (record + "\n").as_bytes())?;
+                write_done(&dir, &done)?;
                 let mut n = self
                     .finished
                     .lock()
@@ -300,12 +306,7 @@ impl Drop for Mark {
 /// database once every entry is done, `None` when entries are left (a single entry, or runs stopped
 /// early); an error lists the entries that failed.
 pub fn build(args: &BuildOptions, monitor: &dyn BuildMonitor) -> Result<Option<serde_json::Value>> {
-    let text = std::fs::read_to_string(args.sweep).map_err(|error| cases::CaseError::Read {
-        path: args.sweep.to_path_buf(),
-        what: "sweep",
-        error,
-    })?;
-    let sweep = Sweep::parse(&text).map_err(|e| e.in_file(args.sweep))?;
+    let (sweep, text) = Sweep::read(args.sweep)?;
     if args.jobs == Some(0) {
         return Err(DatabaseError::Refused(
             "--jobs: 0 is not allowed; expected at least 1 entry at a time".into(),

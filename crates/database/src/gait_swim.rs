@@ -9,6 +9,7 @@ use std::sync::Mutex;
 
 use crate::error::{DatabaseError, IoContext as _, Result};
 use crate::layout::{SWEEP_FILE, sha256_file};
+use crate::series::Samples;
 use cases::sweep::Sweep;
 use cases::swim_case::{EstimateSpec, GaitSpec, SwimCase};
 use gait::{Database, Gait, Method};
@@ -144,38 +145,9 @@ fn gait_case(sweep: &Sweep, db: &Database, g: &Gait, alpha: f64, bouts: usize) -
     Ok(case)
 }
 
-/// The named columns of a CSV file (after its `#` lines), one array of values per row in the order
-/// of `names`.
+/// The columns `names` of the CSV file at `path` (comment lines start with `#`), row by row.
 fn read_columns<const N: usize>(path: &Path, names: [&str; N]) -> Result<Vec<[f64; N]>> {
-    let text =
-        std::fs::read_to_string(path).context(|| format!("{}: cannot read", path.display()))?;
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
-    let mut index = [0; N];
-    for (i, name) in index.iter_mut().zip(names) {
-        *i = header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or_else(|| DatabaseError::Data(format!("{}: no column {name}", path.display())))?;
-    }
-    lines
-        .enumerate()
-        .map(|(k, line)| {
-            let fields: Vec<&str> = line.split(',').collect();
-            let mut row = [0.0; N];
-            for (v, &i) in row.iter_mut().zip(&index) {
-                *v = fields.get(i).and_then(|f| f.parse().ok()).ok_or_else(|| {
-                    DatabaseError::Data(format!(
-                        "{} line {}: column {} is not a number",
-                        path.display(),
-                        k + 2,
-                        header[i]
-                    ))
-                })?;
-            }
-            Ok(row)
-        })
-        .collect()
+    Samples::read(path)?.columns(names, path)
 }
 
 /// Reads an entry's `bouts.csv`, written by a run of `dimension`.

@@ -4,7 +4,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{DatabaseError, IoContext as _, Result};
-use crate::layout::{CASES, SWEEP_FILE, State, check_done, entry_dir, folder_sweep, state};
+use crate::layout::{
+    CASES, SWEEP_FILE, State, check_done, entry_dir, folder_sweep, state, write_sweep_copy,
+};
 use cases::sweep::{Entry, Sweep};
 use render::write_atomic;
 
@@ -53,7 +55,7 @@ fn quoted(p: &Path) -> String {
 
 /// Writes a SLURM job array that builds the database of `args.sweep` into `args.out`.
 pub fn jobs(args: &JobsOptions) -> Result<JobScripts> {
-    let (sweep, text) = read_sweep(args.sweep)?;
+    let (sweep, text) = Sweep::read(args.sweep)?;
     if args.cpus == 0 {
         return Err(DatabaseError::Refused(
             "--cpus: 0 is not allowed; expected at least 1 core per task".into(),
@@ -70,7 +72,7 @@ pub fn jobs(args: &JobsOptions) -> Result<JobScripts> {
     } else {
         std::fs::create_dir_all(args.out.join(CASES))
             .context(|| format!("cannot create {}", args.out.display()))?;
-        write_atomic(&args.out.join(SWEEP_FILE), text.as_bytes())?;
+        write_sweep_copy(args.out, &sweep, &text)?;
     }
     let slurm = args.out.join("slurm");
     std::fs::create_dir_all(&slurm).context(|| format!("cannot create {}", slurm.display()))?;
@@ -147,17 +149,6 @@ pub fn jobs(args: &JobsOptions) -> Result<JobScripts> {
     })
 }
 
-/// A sweep file and its text.
-fn read_sweep(path: &Path) -> Result<(Sweep, String)> {
-    let text = std::fs::read_to_string(path).map_err(|error| cases::CaseError::Read {
-        path: path.to_path_buf(),
-        what: "sweep",
-        error,
-    })?;
-    let sweep = Sweep::parse(&text).map_err(|e| e.in_file(path))?;
-    Ok((sweep, text))
-}
-
 /// Copies folder `from` to `to` (files and sub-folders).
 fn copy_tree(from: &Path, to: &Path) -> Result<()> {
     std::fs::create_dir_all(to).context(|| format!("cannot create {}", to.display()))?;
@@ -191,7 +182,7 @@ pub fn merge(dirs: &[PathBuf], sweep: Option<&Path>, out: &Path) -> Result<Merge
         ));
     };
     let (sweep, text) = match sweep {
-        Some(path) => read_sweep(path)?,
+        Some(path) => Sweep::read(path)?,
         None => {
             let path = first.join(SWEEP_FILE);
             let sweep = folder_sweep(first)?;
@@ -233,7 +224,7 @@ pub fn merge(dirs: &[PathBuf], sweep: Option<&Path>, out: &Path) -> Result<Merge
         }
         std::fs::create_dir_all(out.join(CASES))
             .context(|| format!("cannot create {}", out.display()))?;
-        write_atomic(&out.join(SWEEP_FILE), text.as_bytes())?;
+        write_sweep_copy(out, &sweep, &text)?;
     }
     let (mut taken, mut missing) = (0usize, Vec::new());
     for e in sweep.entries() {
@@ -248,13 +239,21 @@ pub fn merge(dirs: &[PathBuf], sweep: Option<&Path>, out: &Path) -> Result<Merge
             },
             _ => sweep.case(e).hash(),
         };
-        if matches!(state(&target, Some(&expected)), State::Done(_)) {
+        if matches!(state(&target, Some(&expected)), State::Done(_))
+            && crate::series::complete(&target, e, &sweep)?
+        {
             continue;
         }
-        let mut sources = dirs
-            .iter()
-            .map(|d| entry_dir(d, e))
-            .filter(|d| check_done(d).is_ok_and(|done| done.case_hash == expected));
+        // A source must hold its series, or the samples to derive it from.
+        let readable = |d: &PathBuf| {
+            check_done(d).is_ok_and(|done| {
+                done.case_hash == expected
+                    && (done.series_sha256.is_some()
+                        || !crate::series::has_series(e)
+                        || d.join("samples.csv").exists())
+            })
+        };
+        let mut sources = dirs.iter().map(|d| entry_dir(d, e)).filter(readable);
         let Some(source) = sources.next() else {
             missing.push(e.name());
             continue;
@@ -283,6 +282,12 @@ pub fn merge(dirs: &[PathBuf], sweep: Option<&Path>, out: &Path) -> Result<Merge
         }
         std::fs::rename(&staging, &target)
             .context(|| format!("cannot move {} into place", staging.display()))?;
+        if !crate::series::complete(&target, e, &sweep)? {
+            return Err(DatabaseError::Data(format!(
+                "{}: copied without the samples its series comes from",
+                target.display()
+            )));
+        }
         taken += 1;
     }
     let assembled = if missing.is_empty() {

@@ -3,16 +3,20 @@
 //! corrupt or missing).
 //!
 //! An entry is finished only when its `done.json` exists and the SHA-256 of its `summary.json` and
-//! `samples.csv` still match the ones recorded there; anything else (a half-written entry, a killed run,
-//! an edited file) is resumed or rebuilt, never read. `running.json` (process id and host) marks an entry
-//! being run, so that two builds on one folder never run the same entry; a mark left by a killed build
-//! on this host is recognised by its dead process and taken over.
+//! `series.csv` (and of `samples.csv`, where that is present) still match the ones recorded there;
+//! anything else (a half-written entry, a killed run, an edited file) is resumed or rebuilt, never
+//! read. A finished entry needs only `case.toml`, `done.json`, `summary.json` and `series.csv`: the
+//! run's other files (`samples.csv` among them, MB in 3D) may be left out of a copy kept in git.
+//! `running.json` (process id and host) marks an entry being run, so that two builds on one folder never
+//! run the same entry; a mark left by a killed build on this host is recognised by its dead process and
+//! taken over.
 
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 use crate::error::{DatabaseError, IoContext as _, Result};
+use crate::series::SERIES_FILE;
 use cases::sweep::{Entry, Sweep};
 use cases::swim_case::SwimCase;
 
@@ -29,8 +33,12 @@ pub struct Done {
     pub case_hash: String,
     /// SHA-256 of `summary.json`.
     pub summary_sha256: String,
-    /// SHA-256 of `samples.csv`.
+    /// SHA-256 of the run's `samples.csv` (checked only where the file is present).
     pub samples_sha256: String,
+    /// SHA-256 of `series.csv` (bursts and the coast, [`crate::series`]); absent in records written
+    /// before entries kept one, whose series a build derives from `samples.csv`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub series_sha256: Option<String>,
     /// Wall time of the last (resumed) part of the run, s.
     pub wall_s: f64,
     /// Program version that finished the entry.
@@ -112,10 +120,13 @@ pub fn check_done(dir: &Path) -> std::result::Result<Done, String> {
     if case.hash() != done.case_hash {
         return Err("case.toml is not the case recorded in done.json".into());
     }
-    for (file, want) in [
-        ("summary.json", &done.summary_sha256),
-        ("samples.csv", &done.samples_sha256),
-    ] {
+    let samples = "samples.csv";
+    let mut files = vec![("summary.json", &done.summary_sha256)];
+    files.extend(done.series_sha256.as_ref().map(|h| (SERIES_FILE, h)));
+    if dir.join(samples).exists() {
+        files.push((samples, &done.samples_sha256));
+    }
+    for (file, want) in files {
         match sha256_file(&dir.join(file)) {
             Ok(h) if &h == want => {}
             Ok(_) => return Err(format!("{file} does not match its recorded SHA-256")),
@@ -123,6 +134,16 @@ pub fn check_done(dir: &Path) -> std::result::Result<Done, String> {
         }
     }
     Ok(done)
+}
+
+/// Writes `done` as the entry's `done.json` in `dir` (atomically): the last file of a finished entry.
+pub fn write_done(dir: &Path, done: &Done) -> Result<()> {
+    let record = serde_json::to_string_pretty(done)
+        .map_err(|e| DatabaseError::Data(format!("done.json: {e}")))?;
+    Ok(render::write_atomic(
+        &dir.join("done.json"),
+        (record + "\n").as_bytes(),
+    )?)
 }
 
 /// The state of the entry in folder `dir` whose case should hash to `expected` (when known).
@@ -157,6 +178,51 @@ pub fn folder_sweep(dir: &Path) -> Result<Sweep> {
         )));
     }
     Ok(Sweep::load(&path)?)
+}
+
+/// The file name of the copy of a sweep's mesh in its database folder: `mesh.stl` or `mesh.obj`
+/// (the original's extension), `None` for a sweep without one.
+pub fn folder_mesh(sweep: &Sweep) -> Option<PathBuf> {
+    let mesh = sweep.fish.mesh.as_ref()?;
+    let extension = mesh.extension().map_or_else(String::new, |e| {
+        format!(".{}", e.to_string_lossy().to_ascii_lowercase())
+    });
+    Some(PathBuf::from(format!("mesh{extension}")))
+}
+
+/// Writes `dir`'s copy of `sweep`, read from `text`. A sweep without a mesh is kept as written; one with
+/// a mesh carries it: the mesh file is copied into `dir` ([`folder_mesh`]) and the sweep is written as
+/// read with `fish.mesh` naming that copy, so the folder can be moved, merged or cloned with its fish.
+pub fn write_sweep_copy(dir: &Path, sweep: &Sweep, text: &str) -> Result<()> {
+    let copy = dir.join(SWEEP_FILE);
+    let (Some(name), Some(mesh)) = (folder_mesh(sweep), &sweep.fish.mesh) else {
+        return Ok(render::write_atomic(&copy, text.as_bytes())?);
+    };
+    let bytes =
+        std::fs::read(mesh).context(|| format!("fish.mesh {}: cannot read", mesh.display()))?;
+    render::write_atomic(&dir.join(&name), &bytes)?;
+    let mut stored = sweep.clone();
+    stored.fish.mesh = Some(name.clone());
+    let body =
+        toml::to_string(&stored).map_err(|e| DatabaseError::Data(format!("{SWEEP_FILE}: {e}")))?;
+    Ok(render::write_atomic(
+        &copy,
+        format!(
+            "# The sweep of this database as it was read; its fish's surface is {} beside it.\n{body}",
+            name.display()
+        )
+        .as_bytes(),
+    )?)
+}
+
+/// `case`, an entry of `sweep`, as its folder's `case.toml` stores it: a mesh is named by its copy in
+/// the database folder ([`write_sweep_copy`]), two folders up, so the entry moves with the folder.
+pub fn stored_case(sweep: &Sweep, case: &SwimCase) -> SwimCase {
+    let mut stored = case.clone();
+    if let Some(name) = folder_mesh(sweep) {
+        stored.fish.mesh = Some(Path::new("..").join("..").join(name));
+    }
+    stored
 }
 
 /// The JSON summary at `path` (an entry's `summary.json`).
