@@ -216,17 +216,14 @@ fn assemble(
 #[pyo3(signature = (source, out=None))]
 fn fit(py: Python<'_>, source: PathBuf, out: Option<PathBuf>) -> PyResult<(String, String)> {
     let Some(out) = out else {
-        let fig5 = py.detach(|| {
-            let db = gait::Database::load(&source)?;
-            gait::fit::fit_database(&db)
-        });
-        let fig5 =
-            fig5.map_err(|e| Kind::Data.raise(format!("database {}: {e}", source.display())))?;
+        let (fig5, note) = py
+            .detach(|| reports::fit::fit_folder(&source))
+            .map_err(report_error)?;
         let mut summary = reports::fit::summary(&fig5, Path::new(""));
         if let Some(map) = summary.as_object_mut() {
             map.remove("out");
         }
-        return Ok((summary.to_string(), String::new()));
+        return Ok((summary.to_string(), note.unwrap_or_default()));
     };
     let args = reports::fit::FitArgs {
         database: source,

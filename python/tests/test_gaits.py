@@ -2,6 +2,7 @@
 
 import csv
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -76,6 +77,21 @@ def test_fit_is_the_command_line_fit(cli, root, tmp_path):
     del expected["out"]
     assert laws == expected
     assert 0 < laws["r_squared"] <= 1
+
+
+def test_fit_of_a_build_not_assembled_yet_is_the_command_line_fit(cli, root, tmp_path):
+    # Three finished bursts of the 3D build, as a build still running holds them.
+    build = tmp_path / "build"
+    (build / "cases").mkdir(parents=True)
+    shutil.copy(root / "data/3d-50/sweep.toml", build / "sweep.toml")
+    for entry in ("burst-f10-a0.22", "burst-f14-a0.18", "burst-f2-a0.18"):
+        shutil.copytree(root / "data/3d-50/cases" / entry, build / "cases" / entry)
+    with pytest.warns(RuntimeWarning, match="fitting the 3 of its 40 bursts"):
+        laws = bc.fit(build)
+    expected = json.loads(cli("database", "fit", build, "--out", tmp_path / "fit").stdout)
+    del expected["out"]
+    assert laws == expected
+    assert (laws["bursts"], laws["grid_bursts"], laws["dimension"]) == (3, 40, 3)
 
 
 def test_fit_with_out_writes_the_command_line_files(cli, root, tmp_path):

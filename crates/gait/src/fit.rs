@@ -16,7 +16,7 @@
 
 use serde::Serialize;
 
-use crate::database::{BurstEntry, Database};
+use crate::database::{BurstEntry, BurstSample, Database, FishModel};
 use crate::error::GaitError;
 use crate::roots::golden_min;
 
@@ -455,12 +455,17 @@ pub struct Fig5 {
     pub dimension: u8,
     /// Number of bursts in the grid.
     pub bursts: usize,
+    /// Number of bursts of the whole (f, α) grid when the fit covers only the bursts a build has
+    /// finished so far (set by the caller of [`fit_bursts`]); `None` for a database.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub grid_bursts: Option<usize>,
     /// Number of bursts with a time series (the velocity and power fits use only these).
     pub bursts_with_series: usize,
     /// Number of time-series samples pooled.
     pub samples: usize,
-    /// The rate coefficient a the manifest states (`burst_fit.rate_coefficient`), for comparison.
-    pub manifest_rate_coefficient: f64,
+    /// The rate coefficient a the manifest states (`burst_fit.rate_coefficient`), for comparison;
+    /// `None` for the bursts of a build not assembled yet ([`fit_bursts`]).
+    pub manifest_rate_coefficient: Option<f64>,
     /// The velocity fit on the paper's t* (paper: a = 6.49).
     pub velocity: ExponentialFit,
     /// The velocity fit on every time scale, in the order of [`TimeScale::ALL`].
@@ -503,7 +508,26 @@ pub fn fit_database(db: &Database) -> Result<Fig5, GaitError> {
             db.name()
         )));
     }
-    let fish = db.fish();
+    fit_bursts(
+        db.name(),
+        db.fish(),
+        &db.bursts,
+        &db.series,
+        Some(db.manifest.burst_fit.rate_coefficient),
+    )
+}
+
+/// Fits the Fig. 5 laws to the bursts `bursts` of `fish` with their time series `series`, whether
+/// or not they make a whole (f, α) grid: a database's (`name`, stating the rate `stated_rate`), or
+/// the bursts a build has finished so far. The rows follow the order of `bursts`. Errors when a fit
+/// is impossible (see [`fit_exponential_rate`] and [`fit_power_law`]).
+pub fn fit_bursts(
+    name: &str,
+    fish: &FishModel,
+    bursts: &[BurstEntry],
+    series: &[BurstSample],
+    stated_rate: Option<f64>,
+) -> Result<Fig5, GaitError> {
     let (l, rho, nu) = (
         fish.length_m,
         fish.density_kg_per_m3,
@@ -511,12 +535,12 @@ pub fn fit_database(db: &Database) -> Result<Fig5, GaitError> {
     );
     let d = i32::from(fish.dimension);
     let depth = l.powi(d - 1);
-    let mut cases = Vec::with_capacity(db.bursts.len());
+    let mut cases = Vec::with_capacity(bursts.len());
     let mut curves = Vec::new();
-    for b in &db.bursts {
-        let samples: Vec<NormalisedSample> = db
-            .burst_series(b.frequency, b.alpha)
+    for b in bursts {
+        let samples: Vec<NormalisedSample> = series
             .iter()
+            .filter(|s| s.frequency == b.frequency && s.alpha == b.alpha)
             .map(|s| NormalisedSample {
                 time: s.time,
                 scaled: TimeScale::ALL.map(|scale| scale.of(s.time, b, l)),
@@ -604,12 +628,13 @@ pub fn fit_database(db: &Database) -> Result<Fig5, GaitError> {
     let power_coefficient = Stats::of(cases.iter().map(|c| c.power_coefficient))
         .ok_or_else(|| GaitError::Fit("the database has no bursts".into()))?;
     Ok(Fig5 {
-        database: db.name().to_string(),
+        database: name.to_string(),
         dimension: fish.dimension,
         bursts: cases.len(),
+        grid_bursts: None,
         bursts_with_series: curves.len(),
         samples,
-        manifest_rate_coefficient: db.manifest.burst_fit.rate_coefficient,
+        manifest_rate_coefficient: stated_rate,
         velocity,
         time_scales,
         best_time_scale,

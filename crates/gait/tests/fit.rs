@@ -42,7 +42,7 @@ fn a_known_rate_exponent_and_power_coefficient_are_recovered() {
     // A rate unlike the manifest's 6.49, so that a fit that echoed the manifest would fail.
     let fit = fitted(surrogate::paper().expect("builds"), 4.2, |_| 1.0);
     assert_eq!((fit.bursts, fit.bursts_with_series), (40, 40));
-    assert_eq!(fit.manifest_rate_coefficient, 6.49);
+    assert_eq!(fit.manifest_rate_coefficient, Some(6.49));
     assert!(
         (fit.velocity.rate / 4.2 - 1.0).abs() < 1e-9,
         "{}",

@@ -1,12 +1,16 @@
 //! `burstcoast database fit`: the paper's Fig. 5 fits on a database's burst time series.
 //!
-//! Computes everything first ([`gait::fit::fit_database`]), then stages `fit.json`, `fit_cases.csv`,
+//! Computes everything first ([`gait::fit::fit_database`]; for a build folder not assembled yet, over
+//! the bursts it has finished: [`gait::fit::fit_bursts`]), then stages `fit.json`, `fit_cases.csv`,
 //! `fit_series.csv` and the Fig. 5 plots (PNG + SVG) and moves them into place together, then prints a
 //! one-line JSON summary. A database without burst time series is refused before anything is written.
 
 use crate::error::{ReportError, Result, Said};
+use database::assemble::finished_bursts;
+use database::layout::{SWEEP_FILE, folder_sweep};
 use gait::Database;
-use gait::fit::{Fig5, TimeScale, fit_database};
+use gait::database::MANIFEST;
+use gait::fit::{Fig5, TimeScale, fit_bursts, fit_database};
 use serde_json::json;
 use std::path::{Path, PathBuf};
 
@@ -17,7 +21,8 @@ use render::staged::Staged;
 /// Arguments of `database fit`.
 #[cfg_attr(feature = "cli", derive(clap::Args))]
 pub struct FitArgs {
-    /// Database folder (manifest.json with a burst_series table).
+    /// Database folder (manifest.json with a burst_series table), or a build folder not assembled
+    /// yet (its finished bursts are fitted).
     pub database: PathBuf,
     /// Output folder (default: DATABASE/fit).
     #[cfg_attr(feature = "cli", arg(long))]
@@ -155,6 +160,7 @@ pub fn summary(fit: &Fig5, out: &Path) -> serde_json::Value {
         "database": fit.database,
         "dimension": fit.dimension,
         "bursts": fit.bursts,
+        "grid_bursts": fit.grid_bursts,
         "bursts_with_series": fit.bursts_with_series,
         "a": fit.velocity.rate,
         "r_squared": fit.velocity.r_squared,
@@ -169,14 +175,49 @@ pub fn summary(fit: &Fig5, out: &Path) -> serde_json::Value {
     })
 }
 
-/// Fits and writes the Fig. 5 analogues.
+/// The Fig. 5 fit of folder `dir`: an assembled database's or, in a build folder without a manifest
+/// yet, that of the bursts it has finished so far (its `grid_bursts` set, with a note saying how
+/// many of how many it fitted).
+pub fn fit_folder(dir: &Path) -> Result<(Fig5, Option<String>)> {
+    let in_dir = |e: gait::GaitError| ReportError::Data(format!("database {}: {e}", dir.display()));
+    if dir.join(MANIFEST).exists() || !dir.join(SWEEP_FILE).exists() {
+        let db = Database::load(dir).map_err(in_dir)?;
+        return Ok((fit_database(&db).map_err(in_dir)?, None));
+    }
+    let sweep = folder_sweep(dir)?;
+    let of = sweep.grid.frequencies.len() * sweep.grid.alphas.len();
+    let Some(finished) = finished_bursts(&sweep, dir)? else {
+        return Err(ReportError::Refused(format!(
+            "database {}: not assembled yet and none of its {of} bursts has finished; \
+             `database status` shows where the build stands",
+            dir.display()
+        )));
+    };
+    let mut fit = fit_bursts(
+        &sweep.database.name,
+        &finished.fish,
+        &finished.bursts,
+        &finished.series,
+        None,
+    )
+    .map_err(in_dir)?;
+    fit.grid_bursts = Some(of);
+    let note = format!(
+        "database {}: not assembled yet; fitting the {} of its {of} bursts that have finished",
+        dir.display(),
+        finished.bursts.len()
+    );
+    Ok((fit, Some(note)))
+}
+
+/// Fits and writes the Fig. 5 analogues of folder `dir` ([`fit_folder`]).
 pub fn run(args: &FitArgs) -> Result<Said> {
     let mut said = Said::default();
     let dir = &args.database;
-    let db = Database::load(dir)
-        .map_err(|e| ReportError::Data(format!("database {}: {e}", dir.display())))?;
-    let fit = fit_database(&db)
-        .map_err(|e| ReportError::Data(format!("database {}: {e}", dir.display())))?;
+    let (fit, note) = fit_folder(dir)?;
+    if let Some(note) = note {
+        said.note(note);
+    }
     let out = args.out.clone().unwrap_or_else(|| dir.join("fit"));
     let files = FitFiles::render(&fit)?;
     let written = files.write(&out)?;

@@ -654,7 +654,8 @@ impl Report<'_> {
                 format!(
                     "{} (manifest: {})",
                     sig(fit.velocity.rate, 4),
-                    sig(fit.manifest_rate_coefficient, 4)
+                    fit.manifest_rate_coefficient
+                        .map_or_else(|| "none".into(), |a| sig(a, 4))
                 ),
             ),
             ("best time scale", fit.best_time_scale.to_string()),

@@ -1,6 +1,8 @@
 //! `burstcoast database`: a coarse sweep builds and feeds the optimiser and the fits; a build killed
 //! twice at random moments ends byte-identical to an unbroken one; a corrupted entry is detected and
-//! rebuilt; SLURM scripts and merging of partial builds; bad sweeps are refused in one line.
+//! rebuilt; a build kept without its runs (as in git) resumes and assembles the same database; a build
+//! not assembled yet fits its finished bursts as its database would; a meshed fish's sweep carries its
+//! mesh; SLURM scripts and merging of partial builds; bad sweeps are refused in one line.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -63,8 +65,9 @@ fn build(dir: &Path, extra: &[&str]) -> Output {
     burstcoast(&args).output().unwrap()
 }
 
-/// The files that make the database and the results of every entry, by relative path.
-fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+/// The files that make the database and the record of every entry (its case, summary and series),
+/// with the entries' `samples.csv` when `runs`, by relative path.
+fn files(dir: &Path, runs: bool) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
     for name in [
         "manifest.json",
@@ -81,12 +84,25 @@ fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
         .collect();
     entries.sort();
     for e in entries {
-        for f in ["samples.csv", "summary.json", "case.toml"] {
+        let mut names = vec!["summary.json", "case.toml"];
+        // Tows keep no series.
+        if !e.starts_with("tow-") {
+            names.push("series.csv");
+        }
+        if runs {
+            names.push("samples.csv");
+        }
+        for f in names {
             let p = dir.join("cases").join(&e).join(f);
             out.push((format!("{e}/{f}"), std::fs::read(&p).unwrap()));
         }
     }
     out
+}
+
+/// [`files`] with the runs' samples.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    files(dir, true)
 }
 
 /// One unbroken build shared by the tests, with its wall time.
@@ -159,19 +175,7 @@ fn a_coarse_sweep_builds_and_feeds_the_fits_and_the_optimiser() {
         "coast starts at {start}, fastest burst {fastest}"
     );
     let fit_out = dir.parent().unwrap().join("fit");
-    let fit: serde_json::Value = serde_json::from_str(
-        ok(burstcoast(&[
-            "database",
-            "fit",
-            dir.to_str().unwrap(),
-            "--out",
-            fit_out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap())
-        .trim(),
-    )
-    .unwrap();
+    let fit = fit(dir, &fit_out);
     assert!(fit.is_object(), "{fit}");
     let slowest: f64 = coast
         .lines()
@@ -253,6 +257,239 @@ fn a_corrupted_entry_is_detected_and_rebuilt() {
     assert!(status.contains("2 corrupt"), "{status}");
     ok(build(&dir, &[]));
     assert_same(reference, &dir);
+}
+
+/// Copies the sweep of build folder `from` and the record files (those of `case.toml`, `done.json`,
+/// `summary.json` and `series.csv` it has) of each entry whose name `keep` accepts into `to`; returns
+/// the names of the entries copied, sorted.
+fn copy_records(from: &Path, to: &Path, keep: impl Fn(&str) -> bool) -> Vec<String> {
+    std::fs::create_dir_all(to.join("cases")).unwrap();
+    std::fs::copy(from.join("sweep.toml"), to.join("sweep.toml")).unwrap();
+    let mut names = Vec::new();
+    for e in std::fs::read_dir(from.join("cases")).unwrap() {
+        let e = e.unwrap();
+        let name = e.file_name().to_string_lossy().into_owned();
+        if !keep(&name) {
+            continue;
+        }
+        let entry = to.join("cases").join(&name);
+        std::fs::create_dir_all(&entry).unwrap();
+        for f in ["case.toml", "done.json", "summary.json", "series.csv"] {
+            if e.path().join(f).exists() {
+                std::fs::copy(e.path().join(f), entry.join(f)).unwrap();
+            }
+        }
+        names.push(name);
+    }
+    names.sort();
+    names
+}
+
+#[test]
+fn a_build_kept_without_its_runs_resumes_and_assembles_the_same_database() {
+    let (reference, _) = reference();
+    let root = scratch("database-records");
+    // What git keeps of a build (.gitignore): the sweep and each entry's four record files.
+    let kept = root.join("kept");
+    assert_eq!(copy_records(reference, &kept, |_| true).len(), 7);
+    let status = ok(burstcoast(&["database", "status", kept.to_str().unwrap()])
+        .output()
+        .unwrap());
+    assert!(status.contains("7 entries: 7 done"), "{status}");
+    let log = build(&kept, &[]);
+    assert!(
+        !String::from_utf8_lossy(&log.stderr).contains("done in"),
+        "no entry is run again"
+    );
+    ok(log);
+    assert!(files(reference, false) == files(&kept, false));
+
+    // A record from before entries kept their series: the build derives it from samples.csv.
+    let old = root.join("old");
+    copy_dir(reference, &old);
+    for e in ["burst-f8-a0.08", "coast"] {
+        let entry = old.join("cases").join(e);
+        std::fs::remove_file(entry.join("series.csv")).unwrap();
+        let done: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(entry.join("done.json")).unwrap())
+                .unwrap();
+        let mut done = done.as_object().unwrap().clone();
+        assert!(done.remove("series_sha256").is_some());
+        std::fs::write(
+            entry.join("done.json"),
+            serde_json::to_string(&done).unwrap(),
+        )
+        .unwrap();
+    }
+    ok(build(&old, &[]));
+    assert_same(reference, &old);
+}
+
+/// `database fit DIR --out OUT`.
+fn fit_output(dir: &Path, out: &Path) -> Output {
+    burstcoast(&[
+        "database",
+        "fit",
+        dir.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap()
+}
+
+/// `database fit` of `dir` into `out`: its stdout as JSON.
+fn fit(dir: &Path, out: &Path) -> serde_json::Value {
+    serde_json::from_str(ok(fit_output(dir, out)).trim()).unwrap()
+}
+
+#[test]
+fn a_build_not_assembled_yet_fits_its_finished_bursts_as_its_database_would() {
+    let (reference, _) = reference();
+    let root = scratch("database-partial-fit");
+    // The bursts' records only: no coast, no tows, no tables, as in a build still running.
+    let part = root.join("part");
+    let bursts = copy_records(reference, &part, |name| name.starts_with("burst-"));
+    assert_eq!(bursts.len(), 4);
+    let full = fit(reference, &root.join("fit-full"));
+    let all = fit(&part, &root.join("fit-part"));
+    assert_eq!(all["grid_bursts"], 4, "{all}");
+    for key in ["a", "k", "c", "power_coefficient_mean", "bursts"] {
+        assert_eq!(all[key], full[key], "{key}");
+    }
+    let rows = |dir: &str, file: &str| -> Vec<String> {
+        let text = std::fs::read_to_string(root.join(dir).join(file)).unwrap();
+        text.lines().map(str::to_string).collect()
+    };
+    for file in ["fit_cases.csv", "fit_series.csv"] {
+        assert_eq!(rows("fit-full", file), rows("fit-part", file), "{file}");
+    }
+    // A burst that has not finished is left out; the others keep their rows.
+    std::fs::remove_file(part.join("cases").join(&bursts[0]).join("done.json")).unwrap();
+    let three = fit(&part, &root.join("fit-three"));
+    assert_eq!(three["bursts"], 3, "{three}");
+    let (cases, full_cases) = (
+        rows("fit-three", "fit_cases.csv"),
+        rows("fit-full", "fit_cases.csv"),
+    );
+    assert_eq!(cases.len(), 4);
+    assert!(cases.iter().all(|r| full_cases.contains(r)));
+    // None finished: refused in one line, nothing written.
+    for b in &bursts[1..] {
+        std::fs::remove_file(part.join("cases").join(b).join("done.json")).unwrap();
+    }
+    let none = root.join("fit-none");
+    let out = fit_output(&part, &none);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.lines().count() == 1, "{err}");
+    assert!(err.contains("none of its 4 bursts has finished"), "{err}");
+    assert!(!none.exists());
+}
+
+/// A 3D sweep of a fish read from `fish.stl` beside it, small enough to start every entry in seconds.
+const MESH_SWEEP: &str = r#"dimension = 3
+[database]
+name = "mesh-test"
+description = "A meshed 3D fish, 2 x 2 bursts, two tows and a coast."
+[grid]
+frequencies = [6.0, 12.0]
+alphas = [0.12, 0.22]
+[burst]
+max_cycles = 4
+[coast]
+hold = 0.05
+duration = 0.3
+[tows]
+speeds = [0.02, 0.06]
+travel = 1.0
+[fish]
+length = 0.02
+mesh = "fish.stl"
+[window]
+cells_per_length = 60
+ahead = 0.5
+behind = 0.5
+half_height = 0.5
+half_depth = 0.2
+"#;
+
+/// `database build SWEEP --out DIR --stop-after STEPS`: every entry stops after `steps` steps.
+fn start(sweep: &Path, dir: &Path, steps: &str) -> Output {
+    burstcoast(&[
+        "database",
+        "build",
+        sweep.to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--stop-after",
+        steps,
+    ])
+    .output()
+    .unwrap()
+}
+
+/// The entry counts of `database status DIR --json`.
+fn counts(dir: &Path) -> serde_json::Value {
+    let text = ok(
+        burstcoast(&["database", "status", dir.to_str().unwrap(), "--json"])
+            .output()
+            .unwrap(),
+    );
+    serde_json::from_str::<serde_json::Value>(&text).unwrap()["counts"].clone()
+}
+
+#[test]
+fn a_meshed_fish_sweep_keeps_its_mesh_in_the_database_folder_which_moves_with_it() {
+    let root = scratch("database-mesh");
+    let sub = root.join("sub");
+    std::fs::create_dir_all(&sub).unwrap();
+    let mesh = sub.join("fish.stl");
+    let write_mesh = |rings: &str| {
+        ok(burstcoast(&[
+            "fish-mesh",
+            "--out",
+            mesh.to_str().unwrap(),
+            "--rings",
+            rings,
+            "--around",
+            "16",
+        ])
+        .output()
+        .unwrap())
+    };
+    write_mesh("40");
+    let sweep = sub.join("sweep.toml");
+    std::fs::write(&sweep, MESH_SWEEP).unwrap();
+    let db = root.join("db");
+    ok(start(&sweep, &db, "2"));
+    assert_eq!(
+        std::fs::read(db.join("mesh.stl")).unwrap(),
+        std::fs::read(&mesh).unwrap()
+    );
+    let c = counts(&db);
+    assert_eq!(
+        (c["interrupted"].as_u64(), c["corrupt"].as_u64()),
+        (Some(6), Some(0)),
+        "{c}"
+    );
+    // Moved, and without the original mesh: the folder reads and resumes with its own copy.
+    let moved = root.join("moved");
+    std::fs::rename(&db, &moved).unwrap();
+    let kept = sub.join("fish.kept");
+    std::fs::rename(&mesh, &kept).unwrap();
+    assert_eq!(counts(&moved)["interrupted"], 6);
+    ok(start(&moved.join("sweep.toml"), &moved, "4"));
+    assert_eq!(counts(&moved)["corrupt"], 0);
+    // The original sweep continues it once its mesh is back; another mesh makes another sweep.
+    std::fs::rename(&kept, &mesh).unwrap();
+    ok(start(&sweep, &moved, "6"));
+    write_mesh("41");
+    let out = start(&sweep, &moved, "6");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("different sweep"),
+        "{err}"
+    );
 }
 
 #[test]
