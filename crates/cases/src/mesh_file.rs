@@ -4,10 +4,32 @@
 //! merged (an STL file repeats them per triangle; an OBJ file's objects list their own).
 
 use sha2::{Digest, Sha256};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::error::{CaseError, Result};
-use swimmer::mesh_body::TriangleMesh;
+use swimmer::mesh_body::{MeshBody, TriangleMesh};
+
+/// The bodies built from mesh files so far, by file, length (m) and segments: the cases of one sweep
+/// share one body instead of reading and checking the same file once per entry.
+#[derive(Default)]
+pub struct MeshBodies {
+    built: Vec<((PathBuf, u64, usize), Arc<MeshBody>)>,
+}
+
+impl MeshBodies {
+    /// The body of the mesh in `path` at length `length` (m) with `segments` midline segments,
+    /// built on first use.
+    pub fn body(&mut self, path: &Path, length: f64, segments: usize) -> Result<Arc<MeshBody>> {
+        let key = (path.to_path_buf(), length.to_bits(), segments);
+        if let Some((_, body)) = self.built.iter().find(|(k, _)| *k == key) {
+            return Ok(Arc::clone(body));
+        }
+        let body = Arc::new(MeshBody::new(&read_mesh(path)?, length, segments)?);
+        self.built.push((key, Arc::clone(&body)));
+        Ok(body)
+    }
+}
 
 /// SHA-256 (hex) of the mesh file at `path`, or a text naming why it cannot be read: what a case's
 /// or a sweep's hash holds of its mesh, so that moving the file (with its case) keeps the hash.
@@ -122,7 +144,6 @@ pub fn write_stl(path: &Path, mesh: &TriangleMesh) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use swimmer::mesh_body::MeshBody;
     use swimmer::section::StraightBody;
 
     fn fish() -> TriangleMesh {
@@ -200,5 +221,21 @@ mod tests {
             let e = MeshBody::new(&m, 0.02, 16).unwrap_err().to_string();
             assert!(e.starts_with("fish.mesh:"), "{e}");
         }
+    }
+
+    #[test]
+    fn one_file_at_one_length_and_segments_is_built_once() {
+        let dir = scratch("shared");
+        let path = dir.join("fish.stl");
+        write_stl(&path, &fish()).unwrap();
+        let mut bodies = MeshBodies::default();
+        let first = bodies.body(&path, 0.02, 16).unwrap();
+        let again = bodies.body(&path, 0.02, 16).unwrap();
+        let longer = bodies.body(&path, 0.03, 16).unwrap();
+        let finer = bodies.body(&path, 0.02, 32).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        assert!(Arc::ptr_eq(&first, &again));
+        assert!(!Arc::ptr_eq(&first, &longer) && !Arc::ptr_eq(&first, &finer));
+        assert_eq!((longer.length(), finer.sections().len()), (0.03, 33));
     }
 }

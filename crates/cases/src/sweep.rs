@@ -8,7 +8,7 @@ use sha2::{Digest, Sha256};
 use std::path::Path;
 
 use crate::error::{CaseError, Result};
-use crate::mesh_file::file_sha256;
+use crate::mesh_file::{MeshBodies, file_sha256};
 use crate::swim_case::{
     FishSpec, FluidSpec, GaitSpec, KinematicsSpec, MotionSpec, NumericsSpec, RunSpec, SwimCase,
     SwimRefinementSpec, WindowSpec,
@@ -324,12 +324,13 @@ impl Sweep {
         }
         positive(self.coast.hold, "coast.hold", "a time > 0 in s")?;
         positive(self.coast.duration, "coast.duration", "a time > 0 in s")?;
+        let mut bodies = MeshBodies::default();
         for e in self.entries() {
             let case = match e {
                 Entry::Coast => self.coast_case(self.tows.speeds[0]),
                 _ => self.case(e),
             };
-            case.setup().map_err(|err| {
+            case.setup_sharing(&mut bodies).map_err(|err| {
                 CaseError::invalid(format!("entry {}", e.name()), err.to_string())
             })?;
         }

@@ -12,7 +12,7 @@ use swimmer::{
 
 use crate::error::{CaseError, Result};
 use crate::flow_case::UnconvergedSpec;
-use crate::mesh_file::{file_sha256, read_mesh};
+use crate::mesh_file::{MeshBodies, file_sha256};
 use crate::toml_text::deserialize;
 
 /// A swimming case as written in TOML.
@@ -537,6 +537,11 @@ impl SwimCase {
 
     /// The library set-up; its errors name the case field.
     pub fn setup(&self) -> Result<SwimSetup> {
+        self.setup_sharing(&mut MeshBodies::default())
+    }
+
+    /// [`SwimCase::setup`] taking its mesh body from `bodies` (built there on first use).
+    pub fn setup_sharing(&self, bodies: &mut MeshBodies) -> Result<SwimSetup> {
         let k = &self.kinematics;
         let envelope = if let Some(control) = self.controller()? {
             control.envelope()
@@ -584,7 +589,11 @@ impl SwimCase {
                             "a fish with a mesh takes its sections from the mesh; remove [fish.height] or fish.mesh",
                         ));
                     }
-                    (Some(file), None) => shape.with_mesh(&read_mesh(file)?)?,
+                    (Some(file), None) => shape.with_mesh_body(bodies.body(
+                        file,
+                        self.fish.length,
+                        self.fish.segments,
+                    )?)?,
                     (None, Some(h)) => shape.with_height(h.height()?)?,
                     (None, None) => shape.with_height(Height::carangiform())?,
                 };

@@ -75,9 +75,22 @@ impl FishShape {
     /// scaled to the body length; see [`crate::mesh_body`]), bent by the same midline kinematics.
     pub fn with_mesh(self, mesh: &TriangleMesh) -> Result<Self, SwimmerError> {
         let body = MeshBody::new(mesh, self.length, self.segments)?;
+        self.with_mesh_body(std::sync::Arc::new(body))
+    }
+
+    /// [`FishShape::with_mesh`] with the body already built (shared by the cases of one sweep); refused
+    /// when `body` was built for another length or number of segments than this shape's.
+    pub fn with_mesh_body(self, body: std::sync::Arc<MeshBody>) -> Result<Self, SwimmerError> {
+        if body.length() != self.length || body.sections().len() != self.segments + 1 {
+            return Err(SwimmerError::invalid(
+                "fish.mesh",
+                "a body built for this fish's length and segments (the value: the length, m)",
+                self.length,
+            ));
+        }
         let shape = Self {
             height: None,
-            mesh: Some(std::sync::Arc::new(body)),
+            mesh: Some(body),
             ..self
         };
         shape.validate()?;

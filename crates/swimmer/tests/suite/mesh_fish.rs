@@ -120,3 +120,29 @@ fn a_mesh_and_a_height_together_are_refused_by_name() {
     let e = both.validate().unwrap_err().to_string();
     assert!(e.starts_with("fish.height:"), "{e}");
 }
+
+#[test]
+fn a_shared_mesh_body_must_be_built_for_the_fishs_length_and_segments() {
+    let u = Undulation::continuous(10.0, 0.1).unwrap();
+    let plain = FishShape::new(Profile::carangiform(), u, LENGTH, 128).unwrap();
+    let body = plain
+        .clone()
+        .with_height(Height::carangiform())
+        .unwrap()
+        .straight_body()
+        .unwrap();
+    let mesh = TriangleMesh::of_sections(&body, 60, 24);
+    let built = |length, segments| {
+        std::sync::Arc::new(swimmer::mesh_body::MeshBody::new(&mesh, length, segments).unwrap())
+    };
+    let fits = plain.clone().with_mesh_body(built(LENGTH, 128)).unwrap();
+    assert_eq!(fits.dimension(), 3);
+    for (length, segments) in [(1.5 * LENGTH, 128), (LENGTH, 64)] {
+        let e = plain
+            .clone()
+            .with_mesh_body(built(length, segments))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("fish.mesh:"), "{e}");
+    }
+}
