@@ -644,6 +644,67 @@ fn the_shipped_database_covers_the_paper_grid_and_reports_every_speed() {
 }
 
 #[test]
+fn the_shipped_3d_database_is_its_builds_records_assembled_and_reports_its_speeds() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let shipped = root.join("data/3d-50-a006");
+    let out = scratch("database-shipped-3d");
+    let merged = out.join("db");
+    ok(burstcoast(&[
+        "database",
+        "merge",
+        root.join("data/3d-50").to_str().unwrap(),
+        "--sweep",
+        root.join("examples/sweep-paper-3d-a006.toml")
+            .to_str()
+            .unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap());
+    for table in [
+        "manifest.json",
+        "bursts.csv",
+        "burst_series.csv",
+        "coast.csv",
+        "glide_drag.csv",
+    ] {
+        assert!(
+            std::fs::read(merged.join(table)).unwrap()
+                == std::fs::read(shipped.join(table)).unwrap(),
+            "{table} differs from the records' assembly"
+        );
+    }
+    let report = out.join("report");
+    let summary: serde_json::Value = serde_json::from_str(
+        ok(burstcoast(&[
+            "report",
+            shipped.to_str().unwrap(),
+            "--out",
+            report.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap())
+        .trim(),
+    )
+    .unwrap();
+    assert_eq!(summary["fit"], "fitted", "{summary}");
+    assert_eq!(
+        summary["reachable"],
+        serde_json::json!([1.0, 2.0, 3.0]),
+        "{summary}"
+    );
+    let fit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("fit/fit.json")).unwrap())
+            .unwrap();
+    assert_eq!(
+        (fit["dimension"].as_u64(), fit["bursts"].as_u64()),
+        (Some(3), Some(35))
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
 fn a_merge_into_another_sweep_takes_only_the_entries_that_sweep_asks_for() {
     let (reference, _) = reference();
     let root = scratch("database-merge-sweep");
