@@ -205,6 +205,9 @@ pub struct Simulation<const D: usize> {
     free: Vec<Option<Freedom>>,
     rigid: Vec<Option<RigidVelocity<D>>>,
     pressure: Pressure<D>,
+    /// Whether the pressure operator's face coefficients hold bodies' fluid fractions (`Some(true)`),
+    /// only the plain ones (`Some(false)`), or are not set yet (`None`, a new operator).
+    overridden: Option<bool>,
     /// Velocity of every level, coarsest first, and the step's starting copy.
     u: LevelVelocity<D>,
     u0: LevelVelocity<D>,
@@ -295,6 +298,7 @@ impl<const D: usize> Simulation<D> {
             immersed: None,
             moving,
             pressure,
+            overridden: None,
             time: 0.0,
             steps: 0,
             last: StepStats::default(),
@@ -383,9 +387,15 @@ impl<const D: usize> Simulation<D> {
                 .filter(|f| free[f.body].is_none())
                 .map(|f| (f.index, f.mu0))
         };
-        match &mut self.pressure {
-            Pressure::Uniform(poisson) => poisson.set_coefficients(overrides),
-            Pressure::Composite(poisson) => poisson.set_coefficients(overrides),
+        // Only free bodies (a swimming fish): the plain coefficients, once, not a pass over the
+        // whole grid every step.
+        let any = (0..D).any(|d| overrides(d).next().is_some());
+        if any || self.overridden != Some(false) {
+            match &mut self.pressure {
+                Pressure::Uniform(poisson) => poisson.set_coefficients(overrides),
+                Pressure::Composite(poisson) => poisson.set_coefficients(overrides),
+            }
+            self.overridden = Some(any);
         }
         self.immersed = Some(im);
         Ok(())
@@ -915,6 +925,7 @@ impl<const D: usize> Simulation<D> {
         let periodic = std::array::from_fn(|d| self.bc.is_periodic(d));
         self.pressure =
             Pressure::Composite(Box::new(CompositePoisson::new(hierarchy.clone(), periodic)));
+        self.overridden = None;
         self.grid = hierarchy.grid(top).clone();
         self.transfers = Transfers::new(&hierarchy);
         self.hierarchy = hierarchy;
