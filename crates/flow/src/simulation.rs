@@ -306,6 +306,8 @@ impl<const D: usize> Simulation<D> {
         sim.check_inside(0.0)?;
         sim.measure(0.0)?;
         sim.synchronise();
+        // The first step within the bodies' own speed too (the fluid is what the caller sets next).
+        sim.dt = sim.next_dt()?;
         Ok(sim)
     }
 
@@ -735,6 +737,14 @@ impl<const D: usize> Simulation<D> {
             }
         }
         let h = self.grid.h;
+        // The immersed bodies' own surfaces, which the blend smears: a thin fin can sweep through
+        // cells faster than the fluid there is seen to move.
+        if let Some(im) = &self.immersed {
+            let vmax = body_speed(&self.grid, im, &self.rigid);
+            if vmax > 0.0 {
+                dt = dt.min(s.cfl * h / vmax);
+            }
+        }
         if s.nu > 0.0 {
             dt = dt.min(s.viscous_limit * h * h / (2.0 * D as f64 * s.nu));
         }
@@ -1062,6 +1072,30 @@ pub(crate) fn cell_speed<const D: usize>(g: &Grid<D>, u: &[Vec<f64>; D], i: usiz
         s += 0.5 * (at(ud, i).abs() + at(ud, i + g.stride[d]).abs());
     }
     if s.is_finite() { s } else { f64::INFINITY }
+}
+
+/// How fast the bodies' surfaces move through the grid `g` of their faces `im`: the sum over the
+/// components of the largest |body velocity| (its own motion and a free body's rigid motion
+/// `rigid`) at the faces the body covers (μ₀ < 1), the measure of [`cell_speed`], velocity units.
+fn body_speed<const D: usize>(
+    g: &Grid<D>,
+    im: &Immersed<D>,
+    rigid: &[Option<RigidVelocity<D>>],
+) -> f64 {
+    (0..D)
+        .map(|a| {
+            im.faces[a]
+                .iter()
+                .filter(|f| f.mu0 < 1.0)
+                .map(|f| {
+                    let moved = rigid[f.body]
+                        .as_ref()
+                        .map_or(0.0, |rv| rv.at(g.face(a, g.unflat(f.index)))[a]);
+                    (f.v + moved).abs()
+                })
+                .fold(0.0, f64::max)
+        })
+        .sum()
 }
 
 /// The largest [`cell_speed`] over the interior of `g`.

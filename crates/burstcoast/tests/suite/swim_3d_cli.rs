@@ -116,13 +116,20 @@ fn a_3d_bout_starts_forward_held_level_and_writes_3d_units() {
 fn a_3d_fish_on_a_refined_level_swims_as_the_uniform_grid_of_its_finest_cells() {
     // 26 cells per length with one refined level round the fish (52 on it) against 52 everywhere,
     // in a deeper box (the refined box keeps two base cells clear of the top and bottom) and with
-    // more water ahead (the box holds the straight body and 0.05 L round it). Measured: peak thrust
-    // 4.6588e-5 against 4.6601e-5 N, final speed 2.95075e-3 against 2.95086e-3 m/s.
+    // more water ahead (the box holds the straight body and 0.05 L round it); pressure solves to
+    // 1e-6, since the peak thrust is the impulsive start's first step. The speeds are compared at
+    // the uniform run's last sample (the two runs' last steps need not end at the same time).
+    // Measured: peak thrust 1.80373e-4 against 1.80213e-4 N, speed at 0.02 s 3.31805e-3 against
+    // 3.31895e-3 m/s.
     let dir = scratch("swim-3d-refined");
     let uniform = BOUT_3D
         .replace("cells_per_length = 50", "cells_per_length = 52")
         .replace("ahead = 0.5", "ahead = 1.0")
-        .replace("half_depth = 0.2", "half_depth = 0.3");
+        .replace("half_depth = 0.2", "half_depth = 0.3")
+        .replace(
+            "kernel_width = 1.0",
+            "kernel_width = 1.0\npressure_tolerance = 1e-6",
+        );
     let refined = uniform.replace("cells_per_length = 52", "cells_per_length = 26")
         + "[refinement]\nlevels = 1\nband = 4\nmargin = 0.05\n";
     let mut results = Vec::new();
@@ -135,10 +142,17 @@ fn a_3d_fish_on_a_refined_level_swims_as_the_uniform_grid_of_its_finest_cells() 
         let thrust = column(&csv, "thrust_N")
             .iter()
             .fold(0.0, |a: f64, &b| a.max(b));
-        let speed = *column(&csv, "speed_m_s").last().unwrap();
-        results.push((thrust, speed));
+        results.push((thrust, column(&csv, "time_s"), column(&csv, "speed_m_s")));
     }
-    let ((tu, uu), (tr, ur)) = (results[0], results[1]);
+    let (tu, tr) = (results[0].0, results[1].0);
+    let (time, uu) = (*results[0].1.last().unwrap(), *results[0].2.last().unwrap());
+    // The refined run's speed at that time, linearly between its samples.
+    let (times, speeds) = (&results[1].1, &results[1].2);
+    let k = times
+        .partition_point(|&t| t < time)
+        .clamp(1, times.len() - 1);
+    let w = (time - times[k - 1]) / (times[k] - times[k - 1]);
+    let ur = speeds[k - 1] + w * (speeds[k] - speeds[k - 1]);
     assert!((tr - tu).abs() < 1e-3 * tu, "peak thrust {tr} against {tu}");
     assert!((ur - uu).abs() < 1e-3 * uu, "final speed {ur} against {uu}");
     for f in ["fields/t-000.0100.vti", "fields/level-1/t-000.0100.vti"] {

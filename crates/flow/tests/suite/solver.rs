@@ -256,3 +256,41 @@ fn periodic_grids_that_coarsen_to_odd_sizes_project_correctly() {
         assert!(div <= bound * 1.0001, "{n:?}: max |div u| = {div:e}");
     }
 }
+
+#[test]
+fn a_body_thinner_than_the_blend_limits_the_step_by_its_own_speed() {
+    // A ball of a quarter cell's radius moving at speed 1 through still water: the blend covers
+    // no face fully, so the fluid there moves more slowly than the ball, and only the ball's own
+    // speed keeps it from crossing more than `cfl` cells a step.
+    let n = 32;
+    let h = 1.0 / n as f64;
+    let grid = Grid::new([n, n], h, [-0.5; 2]).unwrap();
+    let mut s = FlowSettings::new(1e-3, 1.0, h);
+    s.cfl = 0.25;
+    s.dt_max = 0.5 * h; // the first step's; the limits set the others
+    let ball = Ball {
+        centre: [0.01, 0.02],
+        radius: 0.25 * h,
+        motion: Translation::Uniform {
+            velocity: [0.0, 1.0],
+        },
+    };
+    let mut sim =
+        Simulation::new(grid, Boundaries::periodic(), s, vec![Box::new(ball)], true).unwrap();
+    sim.step().unwrap();
+    for _ in 0..3 {
+        sim.step().unwrap();
+        let fluid = sim
+            .velocity()
+            .iter()
+            .flatten()
+            .fold(0.0_f64, |m, v| m.max(v.abs()));
+        assert!(fluid < 0.9, "the fluid at {fluid} keeps up with the ball");
+        let dt = sim.last_step().dt;
+        assert!(
+            dt <= 0.25 * h * (1.0 + 1e-12),
+            "dt {dt} > cfl h / V {}",
+            0.25 * h
+        );
+    }
+}
