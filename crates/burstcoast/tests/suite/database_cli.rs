@@ -607,24 +607,26 @@ fn bad_sweeps_are_refused_in_one_line_and_nothing_is_written() {
     }
 }
 
+/// `burstcoast report DB --out OUT`'s one-line JSON summary.
+fn report_summary(db: &Path, out: &Path) -> serde_json::Value {
+    let said = ok(burstcoast(&[
+        "report",
+        db.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ])
+    .output()
+    .unwrap());
+    serde_json::from_str(said.trim()).unwrap()
+}
+
 #[test]
 fn the_shipped_database_covers_the_paper_grid_and_reports_every_speed() {
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/2d-64");
     let bursts = std::fs::read_to_string(data.join("bursts.csv")).unwrap();
     assert_eq!(bursts.lines().count(), 41, "40 bursts and a header");
     let out = scratch("database-shipped").join("report");
-    let summary: serde_json::Value = serde_json::from_str(
-        ok(burstcoast(&[
-            "report",
-            data.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap())
-        .trim(),
-    )
-    .unwrap();
+    let summary = report_summary(&data, &out);
     assert_eq!(summary["fit"], "fitted", "{summary}");
     assert_eq!(
         summary["reachable"],
@@ -676,18 +678,7 @@ fn the_shipped_3d_database_is_its_builds_records_assembled_and_reports_its_speed
         );
     }
     let report = out.join("report");
-    let summary: serde_json::Value = serde_json::from_str(
-        ok(burstcoast(&[
-            "report",
-            shipped.to_str().unwrap(),
-            "--out",
-            report.to_str().unwrap(),
-        ])
-        .output()
-        .unwrap())
-        .trim(),
-    )
-    .unwrap();
+    let summary = report_summary(&shipped, &report);
     assert_eq!(summary["fit"], "fitted", "{summary}");
     assert_eq!(
         summary["reachable"],
